@@ -1,0 +1,158 @@
+"""Configuration of the Flow Generation module: frozen dataclasses and the `cpu`/`paper` presets.
+
+A run's resolved `FlowGenConfig` is saved as JSON next to its checkpoints (`config.json`) and
+read back by `from_dict`, so that evaluation rebuilds exactly the trained model.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+
+METHODS = ("faf", "fm", "diffusion")
+DEFAULT_ZERO_SHOT_TASKS = ("StackCup", "CloseLaptop", "WaterPlant")
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Encoders and DiT trunk, shared by every method."""
+
+    image_size: int = 64  # side of the model's input images [px]; data is resized to it
+    hidden: int = 256  # DiT width d = size of the conditioning vector
+    depth: int = 4  # number of DiT blocks
+    heads: int = 4  # attention heads
+    mlp_ratio: float = 4.0  # MLP hidden size / d
+    gn_group_size: int = 16  # channels per GroupNorm group in ResNet-18 (Diffusion Policy: 16)
+    resnet_weights: str | None = None  # local ResNet-18 state dict (e.g. ImageNet); None = random
+
+
+@dataclass(frozen=True)
+class FlowConfig:
+    """The flow and each method's generative process. Coordinates are normalized to [-1, 1]."""
+
+    method: str = "faf"  # faf | fm | diffusion
+    horizon: int = 8  # H, steps of a flow (step 0 = the query grid)
+    num_points: int = 100  # N, points of the query grid (10 x 10)
+    k: float = 1.0  # Flow as Flow feedback gain (Eq. 4) [1/step]; 0 = "no feedback" ablation
+    sigma0: float = 0.05  # Flow as Flow noise std at h = 0 [normalized units]; 0 = "sparse"
+    fm_steps: int = 100  # Euler steps of the flow-matching baseline's ODE (model calls)
+    diffusion_train_steps: int = 1000  # DDPM training timesteps
+    diffusion_sample_steps: int = 250  # respaced DDPM sampling steps (model calls)
+    beta_start: float = 1e-4  # DDPM linear beta schedule
+    beta_end: float = 0.02
+    clip_x0: float = 1.5  # DDPM clips its x0 estimate to [-clip, clip] [normalized units]
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Optimisation (paper Table 5 in the `paper` preset)."""
+
+    steps: int = 3000  # optimizer steps
+    batch_size: int = 32  # global batch (split across DDP ranks)
+    lr: float = 3e-4  # peak learning rate of AdamW
+    weight_decay: float = 0.01
+    warmup_steps: int = 200  # linear warmup, then cosine decay to 0
+    ema_decay: float = 0.999  # EMA of the weights (ramped up as min(decay, (1+s)/(10+s)))
+    grad_clip: float = 1.0  # max global gradient norm; 0 disables
+    seed: int = 0
+    num_workers: int = 0  # DataLoader workers
+    log_every: int = 10  # rows of loss.csv [steps]
+    ckpt_every: int = 500  # checkpoint period [steps]
+
+
+@dataclass(frozen=True)
+class DataConfig:
+    """Splits and evaluation."""
+
+    zero_shot_tasks: tuple[str, ...] = DEFAULT_ZERO_SHOT_TASKS  # tasks held out of training
+    metric_image_size: int = 256  # metrics are in pixels of an image this size [px]
+    ltdr_max_px: int = 100  # LTDR thresholds m = 1..M [px]
+
+
+@dataclass(frozen=True)
+class FlowGenConfig:
+    """Everything a flow-generation run needs."""
+
+    preset: str = "cpu"
+    model: ModelConfig = field(default_factory=ModelConfig)
+    flow: FlowConfig = field(default_factory=FlowConfig)
+    train: TrainConfig = field(default_factory=TrainConfig)
+    data: DataConfig = field(default_factory=DataConfig)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def to_json(self, path: str | Path) -> None:
+        Path(path).write_text(json.dumps(self.to_dict(), indent=2, sort_keys=True) + "\n")
+
+
+def _build(cls, values: dict):
+    known = {f.name: f for f in fields(cls)}
+    unknown = set(values) - set(known)
+    if unknown:
+        raise ValueError(f"unknown {cls.__name__} fields {sorted(unknown)}")
+    defaults = cls()
+    kwargs = {}
+    for name, value in values.items():
+        default = getattr(defaults, name)
+        if dataclasses.is_dataclass(default):
+            value = _build(type(default), value)
+        elif isinstance(default, tuple):
+            value = tuple(value)
+        kwargs[name] = value
+    return cls(**kwargs)
+
+
+def from_dict(values: dict) -> FlowGenConfig:
+    """Inverse of `FlowGenConfig.to_dict` (e.g. a run's `config.json`)."""
+    return _build(FlowGenConfig, values)
+
+
+def load_config(path: str | Path) -> FlowGenConfig:
+    return from_dict(json.loads(Path(path).read_text()))
+
+
+def preset(name: str) -> FlowGenConfig:
+    """`cpu`: 64 px, small DiT, trains on 13 x 30 demos within an hour on 2 cores.
+    `paper`: 256 px, DiT 1024 x 24 (~480M parameters with the encoders), paper Table 5."""
+    if name == "cpu":
+        return FlowGenConfig(preset="cpu")
+    if name == "paper":
+        return FlowGenConfig(
+            preset="paper",
+            model=ModelConfig(image_size=256, hidden=1024, depth=24, heads=16),
+            train=TrainConfig(
+                steps=100_000,
+                batch_size=512,
+                lr=1e-4,
+                weight_decay=0.01,
+                warmup_steps=9_000,
+                ema_decay=0.9999,
+                num_workers=8,
+                log_every=50,
+                ckpt_every=2_000,
+            ),
+        )
+    raise ValueError(f"unknown preset {name!r}; expected 'cpu' or 'paper'")
+
+
+def with_method(cfg: FlowGenConfig, method: str, **flow_overrides) -> FlowGenConfig:
+    """`cfg` for `method` with optional FlowConfig overrides (None values are ignored)."""
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; expected one of {METHODS}")
+    overrides = {key: val for key, val in flow_overrides.items() if val is not None}
+    return replace(cfg, flow=replace(cfg.flow, method=method, **overrides))
+
+
+def method_name(cfg: FlowGenConfig) -> str:
+    """Row name in the results: faf, faf_k0, faf_sigma0, fm or diffusion."""
+    flow = cfg.flow
+    if flow.method != "faf":
+        return flow.method
+    if flow.k == 0:
+        return "faf_k0"
+    if flow.sigma0 == 0:
+        return "faf_sigma0"
+    return "faf"

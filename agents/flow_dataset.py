@@ -1,0 +1,152 @@
+"""Flow training samples from the demo HDF5 files (DESIGN §8).
+
+A sample is (I + EE mask, G, Ξ): I = `obs/head_fixed_rgb[0]` with `ee_mask` as a 4th channel,
+G = `goal_rgb`, and Ξ = `flow/tracks` at H frames evenly spaced from the clip start (frame 0)
+to `success_step`: frames `np.round(np.linspace(0, success_step, H))` (numpy rounds halves to
+even). Images are resized to the model's size; coordinates are normalized by the data's image
+size R: x_norm = 2·uv_px / R − 1 (pixel-edge convention: [0, R] px -> [−1, 1]).
+
+Splits: `train` = `mask/train` of the training tasks; `in_domain` = `mask/test` (held-out
+seeds) of the training tasks; `zero_shot` = every demo of the held-out tasks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+SPLITS = ("train", "valid", "in_domain", "zero_shot")
+
+
+def frame_indices(success_step: int, horizon: int) -> np.ndarray:
+    """H frame indices evenly spaced from 0 to `success_step` (rounded to the nearest)."""
+    return np.round(np.linspace(0, success_step, horizon)).astype(np.int64)
+
+
+def to_normalized(uv_px, image_px: float):
+    return 2.0 * uv_px / image_px - 1.0
+
+
+def to_pixels(x_norm, image_px: float):
+    return (x_norm + 1.0) * image_px / 2.0
+
+
+@dataclass
+class FlowDemos:
+    """Arrays of M samples (numpy, images uint8 at the model size)."""
+
+    image: np.ndarray  # (M, 4, S, S) uint8: RGB + EE mask (0/255)
+    goal: np.ndarray  # (M, 3, S, S) uint8
+    tracks_px: np.ndarray  # (M, H, N, 2) float32 [px of the data image]
+    visible: np.ndarray  # (M, H, N) bool
+    point_is_ee: np.ndarray  # (M, N) bool
+    image_px: np.ndarray  # (M,) data image size R [px]
+    task: list[str]  # (M,)
+    demo: list[str]  # (M,)
+
+    def __len__(self) -> int:
+        return len(self.task)
+
+
+def _resize(images: np.ndarray, size: int, mode: str) -> np.ndarray:
+    """(M, C, R, R) uint8 -> (M, C, S, S) uint8."""
+    if images.shape[-1] == size:
+        return images
+    x = torch.from_numpy(images).float()
+    if mode == "nearest":
+        out = F.interpolate(x, size=(size, size), mode="nearest")
+    else:
+        out = F.interpolate(x, size=(size, size), mode="bilinear", antialias=True)
+    return out.round().clamp(0, 255).to(torch.uint8).numpy()
+
+
+def task_files(data_dir: str | Path) -> dict[str, Path]:
+    files = {p.stem: p for p in sorted(Path(data_dir).glob("*.hdf5"))}
+    if not files:
+        raise FileNotFoundError(f"no <Task>.hdf5 files in {data_dir}")
+    return files
+
+
+def split_demo_names(f: h5py.File, split: str, zero_shot: bool) -> list[str]:
+    """Demo names of `split` in one task file."""
+    if zero_shot:  # a held-out task: all of its demos, and only in the zero-shot split
+        if split != "zero_shot":
+            return []
+        return sorted(f["data"].keys(), key=lambda name: int(name.split("_")[-1]))
+    key = {"train": "train", "valid": "valid", "in_domain": "test"}.get(split)
+    if key is None or key not in f["mask"]:
+        return []
+    return [name.decode() if isinstance(name, bytes) else str(name) for name in f["mask"][key][()]]
+
+
+def load_demos(
+    data_dir, split: str, horizon: int, image_size: int, zero_shot_tasks=(), max_demos=None
+) -> FlowDemos:
+    """Every sample of `split` under `data_dir`, images resized to `image_size` [px]."""
+    if split not in SPLITS:
+        raise ValueError(f"unknown split {split!r}; expected one of {SPLITS}")
+    cols = {k: [] for k in ("image", "goal", "tracks", "visible", "ee", "px", "task", "demo")}
+    for task, path in task_files(data_dir).items():
+        with h5py.File(path, "r") as f:
+            for name in split_demo_names(f, split, task in zero_shot_tasks):
+                g = f["data"][name]
+                idx = frame_indices(int(g.attrs["success_step"]), horizon)
+                rgb = g["obs/head_fixed_rgb"][0]  # (R, R, 3) uint8
+                mask = (g["ee_mask"][()] > 0).astype(np.uint8) * 255  # (R, R)
+                cols["image"].append(np.concatenate([rgb, mask[..., None]], -1).transpose(2, 0, 1))
+                cols["goal"].append(g["goal_rgb"][()].transpose(2, 0, 1))
+                cols["tracks"].append(g["flow/tracks"][idx].astype(np.float32))
+                cols["visible"].append(g["flow/visible"][idx].astype(bool))
+                cols["ee"].append(g["flow/point_is_ee"][()].astype(bool))
+                cols["px"].append(rgb.shape[0])
+                cols["task"].append(task)
+                cols["demo"].append(name)
+                if max_demos and len(cols["task"]) >= max_demos:
+                    break
+        if max_demos and len(cols["task"]) >= max_demos:
+            break
+    if not cols["task"]:
+        raise ValueError(f"split {split!r} of {data_dir} has no demos")
+    image = np.stack(cols["image"])
+    rgb = _resize(image[:, :3], image_size, "bilinear")
+    mask = _resize(image[:, 3:], image_size, "nearest")
+    return FlowDemos(
+        image=np.concatenate([rgb, mask], axis=1),
+        goal=_resize(np.stack(cols["goal"]), image_size, "bilinear"),
+        tracks_px=np.stack(cols["tracks"]),
+        visible=np.stack(cols["visible"]),
+        point_is_ee=np.stack(cols["ee"]),
+        image_px=np.asarray(cols["px"], dtype=np.float32),
+        task=cols["task"],
+        demo=cols["demo"],
+    )
+
+
+class FlowDataset(torch.utils.data.Dataset):
+    """Torch view of `FlowDemos`: dict samples in the model's batch format (see agents/base)."""
+
+    def __init__(self, demos: FlowDemos):
+        self.demos = demos
+
+    def __len__(self) -> int:
+        return len(self.demos)
+
+    def __getitem__(self, i: int) -> dict:
+        d = self.demos
+        tracks = to_normalized(torch.from_numpy(d.tracks_px[i]), float(d.image_px[i]))
+        return {
+            "image": torch.from_numpy(d.image[i]).float() / 255.0,  # (4, S, S)
+            "goal": torch.from_numpy(d.goal[i]).float() / 255.0,  # (3, S, S)
+            "tracks": tracks,  # (H, N, 2) normalized
+            "query": tracks[0].clone(),  # (N, 2) normalized
+            "point_is_ee": torch.from_numpy(d.point_is_ee[i]),  # (N,)
+        }
+
+
+def collate(samples: list[dict]) -> dict:
+    return {key: torch.stack([s[key] for s in samples]) for key in samples[0]}

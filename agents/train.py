@@ -1,0 +1,214 @@
+"""One training loop for every flow-generation method (the model supplies `loss(batch)`).
+
+AdamW, linear warmup then cosine decay to 0, EMA of the weights, gradient clipping, a tqdm
+progress bar, `loss.csv`, periodic atomic checkpoints with the resolved config, and exact
+resume (data order, RNG and optimizer state restored; with `num_workers = 0` an interrupted
+run ends with the same weights as an uninterrupted one). Under `torchrun` (WORLD_SIZE > 1) the
+process group is initialised, the model wrapped in DistributedDataParallel and the data split
+by a DistributedSampler; `batch_size` is the global batch.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import math
+import os
+import time
+from pathlib import Path
+
+import torch
+import torch.distributed as dist
+from torch.nn.parallel import DistributedDataParallel
+from torch.utils.data import DataLoader, DistributedSampler
+from tqdm import tqdm
+
+from .checkpoint import CONFIG_NAME, LOSS_LOG_NAME, load_checkpoint, save_checkpoint
+from .config import FlowGenConfig, from_dict
+from .flow_dataset import FlowDataset, collate, load_demos
+from .models import build_model
+
+LOG_FIELDS = ("step", "loss", "lr", "samples_per_s", "elapsed_s")
+
+
+def lr_factor(step: int, warmup: int, total: int) -> float:
+    """Linear warmup over `warmup` steps, then cosine decay to 0 at `total`."""
+    if step < warmup:
+        return (step + 1) / warmup
+    progress = (step - warmup) / max(1, total - warmup)
+    return 0.5 * (1.0 + math.cos(math.pi * min(1.0, progress)))
+
+
+class EMA:
+    """Exponential moving average of a model's parameters and buffers."""
+
+    def __init__(self, model: torch.nn.Module, decay: float):
+        self.decay = decay
+        self.model = copy.deepcopy(model).eval().requires_grad_(False)
+
+    @torch.no_grad()
+    def update(self, model: torch.nn.Module, step: int) -> None:
+        decay = min(self.decay, (1 + step) / (10 + step))  # short runs: ramp up the decay
+        for ema_p, p in zip(self.model.state_dict().values(), model.state_dict().values()):
+            if ema_p.dtype.is_floating_point:
+                ema_p.lerp_(p.detach(), 1.0 - decay)
+            else:
+                ema_p.copy_(p)
+
+
+def _distributed() -> tuple[int, int, int]:
+    """(rank, world_size, local_rank); initialises the process group when WORLD_SIZE > 1."""
+    world = int(os.environ.get("WORLD_SIZE", "1"))
+    if world > 1 and not dist.is_initialized():
+        dist.init_process_group("nccl" if torch.cuda.is_available() else "gloo")
+    rank = dist.get_rank() if world > 1 else 0
+    return rank, world, int(os.environ.get("LOCAL_RANK", "0"))
+
+
+def _read_log(path: Path, upto_step: int) -> list[dict]:
+    if not path.exists():
+        return []
+    with path.open() as f:
+        return [row for row in csv.DictReader(f) if int(row["step"]) <= upto_step]
+
+
+def train(
+    cfg: FlowGenConfig,
+    data_dir: str | Path,
+    out_dir: str | Path,
+    device: str | None = None,
+    stop_after: int | None = None,
+    progress: bool = True,
+) -> dict:
+    """Train (or resume) the run in `out_dir`; returns `{"step", "loss"}` at the end.
+
+    `stop_after` ends the loop early at that step (after checkpointing), e.g. to test resume.
+    """
+    rank, world, local_rank = _distributed()
+    if device is None:
+        device = f"cuda:{local_rank}" if torch.cuda.is_available() else "cpu"
+    out = Path(out_dir)
+    tc = cfg.train
+    if tc.batch_size % world:
+        raise ValueError(f"batch_size {tc.batch_size} is not divisible by world size {world}")
+
+    resumed = load_checkpoint(out)
+    if resumed is not None:
+        saved = from_dict(resumed["config"])
+        if saved != cfg:
+            raise ValueError(f"{out} holds a run with another config; use a new --out directory")
+    if rank == 0:
+        out.mkdir(parents=True, exist_ok=True)
+        cfg.to_json(out / CONFIG_NAME)
+
+    demos = load_demos(
+        data_dir, "train", cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks
+    )
+    dataset = FlowDataset(demos)
+    per_rank = tc.batch_size // world
+    sampler = DistributedSampler(dataset, num_replicas=world, rank=rank, seed=tc.seed)
+    loader = DataLoader(
+        dataset,
+        batch_size=per_rank,
+        sampler=sampler,
+        collate_fn=collate,
+        num_workers=tc.num_workers,
+        drop_last=len(sampler) >= per_rank,
+    )
+    steps_per_epoch = len(loader)
+
+    torch.manual_seed(tc.seed + rank)
+    model = build_model(cfg).to(device)
+    ema = EMA(model, tc.ema_decay)
+    opt = torch.optim.AdamW(model.parameters(), lr=tc.lr, weight_decay=tc.weight_decay)
+    sched = torch.optim.lr_scheduler.LambdaLR(
+        opt, lambda s: lr_factor(s, tc.warmup_steps, tc.steps)
+    )
+    step = 0
+    if resumed is not None:
+        model.load_state_dict(resumed["model"])
+        ema.model.load_state_dict(resumed["ema"])
+        opt.load_state_dict(resumed["optimizer"])
+        sched.load_state_dict(resumed["scheduler"])
+        step = int(resumed["step"])
+        torch.set_rng_state(resumed["rng"][rank] if world > 1 else resumed["rng"])
+    net = model
+    if world > 1:
+        net = DistributedDataParallel(model, device_ids=[local_rank] if device != "cpu" else None)
+
+    log_path = out / LOSS_LOG_NAME
+    log_rows = _read_log(log_path, step)
+    if rank == 0:
+        with log_path.open("w", newline="") as f:
+            writer = csv.DictWriter(f, LOG_FIELDS)
+            writer.writeheader()
+            writer.writerows(log_rows)
+
+    def checkpoint():
+        rng = torch.get_rng_state()
+        if world > 1:
+            gathered = [None] * world
+            dist.all_gather_object(gathered, rng)
+            rng = gathered
+        if rank == 0:
+            save_checkpoint(
+                out,
+                {
+                    "model": model.state_dict(),
+                    "ema": ema.model.state_dict(),
+                    "optimizer": opt.state_dict(),
+                    "scheduler": sched.state_dict(),
+                    "step": step,
+                    "rng": rng,
+                    "config": cfg.to_dict(),
+                },
+            )
+
+    end = tc.steps if stop_after is None else min(tc.steps, stop_after)
+    bar = tqdm(total=tc.steps, initial=step, disable=not progress or rank != 0, desc="train")
+    window, t_window, t0 = [], time.perf_counter(), time.perf_counter()
+    last_loss = float("nan")
+    model.train()
+    while step < end:
+        epoch, skip = divmod(step, steps_per_epoch)
+        sampler.set_epoch(epoch)
+        for i, batch in enumerate(loader):
+            if i < skip:
+                continue  # resume mid-epoch where the checkpoint left off
+            batch = {key: val.to(device, non_blocking=True) for key, val in batch.items()}
+            loss = net(batch)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            if tc.grad_clip > 0:
+                torch.nn.utils.clip_grad_norm_(model.parameters(), tc.grad_clip)
+            opt.step()
+            sched.step()
+            ema.update(model, step)
+            step += 1
+            last_loss = loss.item()
+            window.append(last_loss)
+            bar.update(1)
+            bar.set_postfix(loss=f"{last_loss:.4f}")
+            if step % tc.log_every == 0 or step == end:
+                now = time.perf_counter()
+                row = {
+                    "step": step,
+                    "loss": sum(window) / len(window),
+                    "lr": sched.get_last_lr()[0],
+                    "samples_per_s": len(window) * tc.batch_size / max(now - t_window, 1e-9),
+                    "elapsed_s": now - t0,
+                }
+                if rank == 0:
+                    with log_path.open("a", newline="") as f:
+                        csv.DictWriter(f, LOG_FIELDS).writerow(row)
+                window, t_window = [], now
+            if step % tc.ckpt_every == 0 or step == end:
+                checkpoint()
+            if step >= end:
+                break
+    bar.close()
+    summary = {"step": step, "loss": last_loss}
+    if rank == 0:
+        (out / "train_summary.json").write_text(json.dumps(summary) + "\n")
+    return summary

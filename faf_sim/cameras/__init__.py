@@ -1,0 +1,1 @@
+"""Cameras: intrinsics and poses (projection) and offscreen rendering (rendering)."""

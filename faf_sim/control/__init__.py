@@ -1,0 +1,1 @@
+"""Control: whole-body IK (mink) and the action spaces."""

@@ -1,0 +1,1 @@
+"""Environments: the base env that every task builds on, and expert helpers."""

@@ -1,0 +1,1 @@
+"""The HSR-like robot: MJCF names, limits and keyframes (constants), and index views (state)."""

@@ -1,0 +1,1 @@
+"""Scene composition: asset resolution, props, placement."""
