@@ -37,7 +37,9 @@ class FlowConfig:
     num_points: int = 100  # N, points of the query grid (10 x 10)
     k: float = 1.0  # Flow as Flow feedback gain (Eq. 4) [1/step]; 0 = "no feedback" ablation
     sigma0: float = 0.05  # Flow as Flow noise std at h = 0 [normalized units]; 0 = "sparse"
-    fm_steps: int = 100  # Euler steps of the flow-matching baseline's ODE (model calls)
+    # Euler steps of the flow-matching baseline's ODE (= model calls). 200 reproduces the
+    # paper's setting: its FM ran 24x slower than the 8-call Flow as Flow on the same trunk.
+    fm_steps: int = 200
     diffusion_train_steps: int = 1000  # DDPM training timesteps
     diffusion_sample_steps: int = 250  # respaced DDPM sampling steps (model calls)
     beta_start: float = 1e-4  # DDPM linear beta schedule

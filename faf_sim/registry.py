@@ -12,6 +12,7 @@ import pkgutil
 from dataclasses import dataclass
 
 import gymnasium as gym
+import numpy as np
 
 NAMESPACE = "faf_sim"
 VERSION = 0
@@ -74,6 +75,16 @@ def tasks(benchmark_only: bool = False) -> dict[str, TaskInfo]:
         for name, info in sorted(_TASKS.items())
         if info.benchmark or not benchmark_only
     }
+
+
+def make_expert(env, seed: int | None = None):
+    """The scripted expert of `env`'s task for its current episode (call after `reset`).
+
+    Its per-episode variation (speed, approach, timing) is drawn from `seed`; pass the seed
+    given to `reset` so that the same seed gives the same demonstration.
+    """
+    rng = np.random.default_rng(None if seed is None else [int(seed), 0xE8])
+    return env.unwrapped.make_expert(rng)
 
 
 def resolve_task_names(spec: str) -> list[str]:

@@ -14,7 +14,7 @@ import cv2  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from faf_sim.scene.props import PROPS, attach_prop  # noqa: E402
+from faf_sim.scene.props import PROPS, attach_prop, drape_towel, towel_hang_pose  # noqa: E402
 
 # Joint positions that show the articulation: drawers pulled out, lids and screens open.
 SHOW_QPOS = {
@@ -40,7 +40,7 @@ def prop_scene(name: str) -> mujoco.MjSpec:
     spec.worldbody.add_light(name="sun", pos=[-1, -1, 3], dir=[0.3, 0.3, -1], castshadow=False)
     attach_prop(spec, name, pos=(0, 0, 0), free=False)
     if name == "mug_stand":
-        attach_prop(spec, "towel", pos=(0.0, 0.11, 0.43))
+        attach_prop(spec, "towel", *towel_hang_pose(0))
     return spec
 
 
@@ -53,8 +53,7 @@ def render_prop(name: str, px: int) -> np.ndarray:
         if jid >= 0:
             data.qpos[model.jnt_qposadr[jid]] = q
     if name == "mug_stand":
-        for _ in range(750):  # let the towel drape
-            mujoco.mj_step(model, data)
+        drape_towel(model, data)
     mujoco.mj_forward(model, data)
     vis = [g for g in range(model.ngeom) if model.geom_group[g] == 2]
     pts = [data.geom_xpos[g] + s * model.geom_rbound[g] for g in vis for s in (-1, 1)]
@@ -62,7 +61,7 @@ def render_prop(name: str, px: int) -> np.ndarray:
     lo, hi = np.min(pts, axis=0), np.max(pts, axis=0)
     cam = mujoco.MjvCamera()
     cam.lookat[:] = (lo + hi) / 2
-    cam.distance = 1.6 * float(np.linalg.norm(hi - lo)) + 0.05
+    cam.distance = 1.15 * float(np.linalg.norm(hi - lo)) + 0.05
     cam.azimuth, cam.elevation = 35.0, -30.0
     with mujoco.Renderer(model, px, px) as renderer:
         renderer.update_scene(data, cam)

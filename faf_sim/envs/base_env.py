@@ -19,6 +19,7 @@ from faf_sim.cameras.rendering import CameraRenderer, make_fast
 from faf_sim.control.action_spaces import ActionSpec, make_action_spec
 from faf_sim.control.ik import WholeBodyIK, quat_angle
 from faf_sim.robot import constants as C
+from faf_sim.envs.state_case import StateCase
 from faf_sim.robot.state import RobotIndex
 from faf_sim.scene.assets import asset_path
 
@@ -127,8 +128,14 @@ class FafEnv(gym.Env):
         return ""
 
     def make_expert(self, rng: np.random.Generator):
-        """The task's scripted expert for the current episode (see faf_sim.experts)."""
+        """The task's scripted expert for the current episode: an object with `act(obs)`
+        returning an ee_pose action and `done` (see faf_sim.envs.expert). It may read the
+        privileged state (object poses) to plan, and draws its variation from `rng`."""
         raise NotImplementedError(f"{type(self).__name__} has no scripted expert")
+
+    def state_cases(self) -> list[StateCase]:
+        """Hand-made states for the tests: one success, and near misses that must fail."""
+        return []
 
     # ------------------------------------------------------------------ building
     def _compile(self) -> mujoco.MjModel:

@@ -100,7 +100,7 @@ HOME_QPOS: dict[str, float] = {
     "hand_motor_joint": GRIPPER_OPEN_RAD,
 }
 
-# "ready": hand in front of the base at table height, palm down: where tasks start.
+# "ready": hand in front of the base above table height, pointing forward: where tasks start.
 READY_QPOS: dict[str, float] = {
     **HOME_QPOS,
     "arm_lift_joint": 0.25,

@@ -26,7 +26,7 @@
       <geom name="laptop_keyboard" class="visual" type="box" size="0.05 0.14 0.0005" pos="0.035 0 0.0202" material="laptop_keys"/>
       <geom name="laptop_touchpad" class="visual" type="box" size="0.03 0.045 0.0005" pos="-0.07 0 0.0202" material="laptop_keys"/>
       <body name="laptop_screen" pos="0.115 0 0.02">
-        <joint name="laptop_hinge" type="hinge" axis="0 1 0" range="0 2.0" damping="0.1" frictionloss="0.6" armature="0.001"/>
+        <joint name="laptop_hinge" type="hinge" axis="0 1 0" range="0 2.0" damping="0.1" frictionloss="0.6" armature="0.001" solimpfriction="0.99 0.999 0.001"/>
         <geom name="laptop_screen_visual" class="visual" type="box" size="0.11 0.163 0.0035" pos="-0.11 0 0.0035" material="laptop_shell"/>
         <geom name="laptop_screen" class="collision" type="box" size="0.11 0.163 0.0035" pos="-0.11 0 0.0035" mass="0.4"/>
         <geom name="laptop_display" class="visual" type="box" size="0.1 0.15 0.0003" pos="-0.11 0 -0.0002" material="laptop_display"/>

@@ -38,7 +38,7 @@
       <geom name="shelf_plinth_visual" class="visual" type="box" size="0.005 0.152 0.0205" pos="-0.185 0 0.0205" material="shelf_wood"/>
       <geom name="shelf_plinth" class="collision" type="box" size="0.005 0.152 0.0205" pos="-0.185 0 0.0205" mass="0.5"/>
       <body name="shelf_storage_bin" pos="-0.013 0 0.06">
-        <joint name="shelf_storage_bin_slide" type="slide" axis="-1 0 0" range="0 0.28" damping="4" frictionloss="0.5" armature="0.01"/>
+        <joint name="shelf_storage_bin_slide" type="slide" axis="-1 0 0" range="0 0.28" damping="4" frictionloss="0.5" armature="0.01" solimpfriction="0.99 0.999 0.001"/>
         <geom name="shelf_storage_bin_bottom_visual" class="visual" type="box" size="0.175 0.125 0.003" pos="0 0 0.003" material="shelf_bin"/>
         <geom name="shelf_storage_bin_bottom" class="collision" type="box" size="0.175 0.125 0.003" pos="0 0 0.003" mass="0.15"/>
         <geom name="shelf_storage_bin_wall_x0_visual" class="visual" type="box" size="0.003 0.125 0.1" pos="-0.172 0 0.1" material="shelf_bin"/>

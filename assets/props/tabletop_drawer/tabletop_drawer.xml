@@ -39,7 +39,7 @@
       <geom name="tabletop_drawer_lower_handle_visual" class="visual" type="box" size="0.0125 0.04 0.0075" pos="-0.1745 0 0.052" material="tabletop_drawer_handle"/>
       <geom name="tabletop_drawer_lower_handle" class="collision" type="box" size="0.0125 0.04 0.0075" pos="-0.1745 0 0.052" mass="0.01"/>
       <body name="tabletop_drawer_drawer">
-        <joint name="tabletop_drawer_slide" type="slide" axis="-1 0 0" range="0 0.2" damping="3" frictionloss="0.3" armature="0.01"/>
+        <joint name="tabletop_drawer_slide" type="slide" axis="-1 0 0" range="0 0.2" damping="3" frictionloss="0.3" armature="0.01" solimpfriction="0.99 0.999 0.001"/>
         <geom name="tabletop_drawer_front_visual" class="visual" type="box" size="0.006 0.171 0.04" pos="-0.156 0 0.1475" material="tabletop_drawer_front"/>
         <geom name="tabletop_drawer_front" class="collision" type="box" size="0.006 0.171 0.04" pos="-0.156 0 0.1475" mass="0.1"/>
         <geom name="tabletop_drawer_handle_visual" class="visual" type="box" size="0.0125 0.04 0.0075" pos="-0.1745 0 0.1475" material="tabletop_drawer_handle"/>

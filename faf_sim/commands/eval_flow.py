@@ -1,0 +1,70 @@
+"""`faf-sim eval-flow`: the paper's Table 1/2 (ADE/FDE/LTDR, inference ms) for trained runs."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "eval-flow",
+        help="score trained flow models on held-out demos (Table 1/2 layout)",
+        description="In-domain (held-out seeds) and zero-shot (held-out tasks) ADE/FDE/LTDR over "
+        "all points, the exact EE region and the paper's heuristic EE region, the static "
+        "prediction, inference ms at batch 1, and ADE against model calls for FM/diffusion.",
+    )
+    p.add_argument("--runs", required=True, help="comma list of run directories")
+    p.add_argument("--data", required=True, help="directory of <Task>.hdf5, or synthetic:R[:D]")
+    p.add_argument("--json", required=True, help="output JSON path")
+    p.add_argument("--markdown", default=None, help="Markdown table (default: JSON path .md)")
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--batch-size", type=int, default=32)
+    p.add_argument("--timing-repeats", type=int, default=20)
+    p.add_argument("--max-demos", type=int, default=None, help="cap samples per split")
+    p.add_argument("--no-curve", action="store_true", help="skip the speed-quality curve")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import torch
+
+    from faf_sim.agents.evaluate import evaluate_runs
+    from faf_sim.agents.synthetic_data import resolve_data_dir
+    from faf_sim.eval.flow_metrics import markdown_table
+
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    runs = [r.strip() for r in args.runs.split(",") if r.strip()]
+    results = evaluate_runs(
+        runs,
+        resolve_data_dir(args.data),
+        device=args.device,
+        batch_size=args.batch_size,
+        timing_repeats=args.timing_repeats,
+        curve=not args.no_curve,
+        max_demos=args.max_demos,
+        seed=args.seed,
+    )
+    out = Path(args.json)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(results, indent=2) + "\n")
+    lines = []
+    for region in ("ee_exact", "ee_heuristic", "all"):
+        lines += [f"### Region: {region} (px of a {results['meta']['metric_image_px']} px image)"]
+        lines += ["", markdown_table(results, region=region), ""]
+    for name, points in results["speed_quality"].items():
+        lines += [f"### Speed-quality: {name} (in-domain)", "", "| calls | ms | ADE ee | ADE all |"]
+        lines += ["|---|---|---|---|"]
+        lines += [
+            f"| {p['model_calls']} | {p['ms']:.1f} | {p['ade_ee_exact']:.2f} | {p['ade_all']:.2f} |"
+            for p in points
+        ]
+        lines.append("")
+    markdown = "\n".join(lines)
+    Path(args.markdown or out.with_suffix(".md")).write_text(markdown)
+    print(markdown)
+    return 0

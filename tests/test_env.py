@@ -1,0 +1,172 @@
+"""The base env through ReachTarget: Gymnasium API, determinism, bad input, cameras."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import faf_sim  # noqa: F401
+from faf_sim.robot import constants as C
+
+ENV_ID = "faf_sim/ReachTarget-v0"
+
+
+@pytest.mark.parametrize("obs_mode", ["state", "rgbd"])
+def test_check_env(obs_mode):
+    env = gym.make(ENV_ID, obs_mode=obs_mode, image_size=64)
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+def test_observation_keys_and_shapes():
+    env = gym.make(ENV_ID, obs_mode="rgbd")
+    obs, info = env.reset(seed=0)
+    assert obs["qpos"].shape == (11,) and obs["qvel"].shape == (11,)
+    assert obs["ee_pose"].shape == (7,) and obs["gripper"].shape == (1,)
+    for camera in (C.FIXED_CAMERA, C.HAND_CAMERA):
+        assert obs[f"{camera}_rgb"].shape == (128, 128, 3) and obs[f"{camera}_rgb"].dtype == np.uint8
+        assert obs[f"{camera}_depth"].shape == (128, 128)
+        assert obs[f"{camera}_rgb"].std() > 5  # not a blank image
+    assert "instruction" in info and "success" in info
+    u = env.unwrapped
+    assert obs["qpos"][3] == pytest.approx(u.data.joint("arm_lift_joint").qpos[0])
+    assert np.allclose(obs["ee_pose"][:3], u.data.site("grasp_site").xpos)
+    env.close()
+
+
+def rollout(seed: int, steps: int = 100):
+    env = gym.make(ENV_ID, obs_mode="rgb", image_size=32)
+    obs, _ = env.reset(seed=seed)
+    env.action_space.seed(seed)
+    observations, states = [obs], [env.unwrapped.get_state()]
+    for _ in range(steps):
+        obs, *_ = env.step(env.action_space.sample())
+        observations.append(obs)
+        states.append(env.unwrapped.get_state())
+    env.close()
+    return observations, np.array(states)
+
+
+def test_same_seed_same_episode_bit_for_bit():
+    obs_a, states_a = rollout(3)
+    obs_b, states_b = rollout(3)
+    assert np.array_equal(states_a, states_b)
+    for a, b in zip(obs_a, obs_b):
+        for key in a:
+            assert np.array_equal(a[key], b[key]), key
+
+
+def test_different_seeds_give_different_initial_states():
+    env = gym.make(ENV_ID)
+    initial = []
+    for seed in range(5):
+        env.reset(seed=seed)
+        initial.append(np.concatenate([env.unwrapped.get_state(), env.unwrapped.target_pose]))
+    env.close()
+    for i in range(5):
+        for j in range(i):
+            assert not np.allclose(initial[i], initial[j])
+
+
+@pytest.mark.parametrize(
+    "action, message",
+    [
+        (np.zeros(7), r"shape \(7,\), expected \(8,\)"),
+        (np.zeros((2, 8)), r"shape \(2, 8\)"),
+        (np.array([0.5, 0, 0.8, np.nan, 0, 0, 0, 0]), "qw=nan"),
+        (np.array([0.5, 0, 0.8, 1, 0, 0, 0, np.inf]), "gripper=inf"),
+        (np.array([0.5, 0, 0.8, 0, 0, 0, 0, 0]), "zero norm"),
+        ("forward", "numeric"),
+    ],
+)
+def test_bad_action_raises_and_leaves_env_usable(action, message):
+    env = gym.make(ENV_ID).unwrapped
+    obs, _ = env.reset(seed=0)
+    state = env.get_state()
+    with pytest.raises(ValueError, match=message):
+        env.step(action)
+    assert np.array_equal(env.get_state(), state)
+    obs, *_ = env.step(np.concatenate([obs["ee_pose"], [0.0]]))
+    assert np.all(np.isfinite(obs["qpos"]))
+
+
+def test_out_of_bounds_action_is_clipped_and_reported():
+    env = gym.make(ENV_ID).unwrapped
+    obs, _ = env.reset(seed=0)
+    inside = np.concatenate([obs["ee_pose"], [0.0]])
+    _, _, _, _, info = env.step(inside)
+    assert info["action_clipped"] is False
+    outside = inside.copy()
+    outside[2] = 5.0  # above the workspace
+    outside[7] = 2.0  # gripper beyond closed
+    _, _, _, _, info = env.step(outside)
+    assert info["action_clipped"] is True
+    assert "ik_pos_residual_m" in info and "ee_pos_error_m" in info
+
+
+def test_joint_control_mode_moves_at_velocity_limits():
+    env = gym.make(ENV_ID, control_mode="joint").unwrapped
+    obs, _ = env.reset(seed=0)
+    target = obs["qpos"].copy()
+    target[3] = 0.6  # arm lift, 0.35 m away at 0.2 m/s: ~1.75 s
+    for _ in range(5):
+        obs, *_ = env.step(target)
+    assert 0.25 + 0.06 < obs["qpos"][3] < 0.25 + 0.11  # ~0.1 m in 0.5 s
+    for _ in range(30):
+        obs, *_ = env.step(target)
+    assert obs["qpos"][3] == pytest.approx(0.6, abs=0.005)
+
+
+def test_head_fixed_camera_stays_while_head_camera_moves():
+    env = gym.make(ENV_ID).unwrapped
+    obs, _ = env.reset(seed=0)
+    fixed0 = env.camera_pose(C.FIXED_CAMERA)
+    head0 = env.camera_pose(C.HEAD_CAMERA)
+    assert np.allclose(fixed0, head0, atol=1e-6)  # placed at the head camera at reset
+    target = obs["ee_pose"].copy()
+    target[0] += 1.0  # far: the base must drive
+    for _ in range(30):
+        env.step(np.concatenate([target, [0.0]]))
+    assert np.allclose(env.camera_pose(C.FIXED_CAMERA), fixed0)
+    assert not np.allclose(env.camera_pose(C.HEAD_CAMERA), head0, atol=1e-3)
+
+
+def test_grasp_site_projects_onto_gripper_pixels():
+    env = gym.make(ENV_ID, image_size=128).unwrapped
+    renderer_size = 128
+    hits = 0
+    for seed in range(5):
+        obs, _ = env.reset(seed=seed)
+        for _ in range(25):  # close the hand: the pads meet at the grasp site
+            obs, *_ = env.step(np.concatenate([obs["ee_pose"], [1.0]]))
+        seg = env.obs_renderer().segmentation(env.data, C.FIXED_CAMERA)
+        uv, depth = env.project_to_fixed_camera(env.data.site(C.GRASP_SITE).xpos, renderer_size)
+        assert depth > 0
+        # The projected pixel or one next to it must show a gripper geom.
+        col, row = int(uv[0]), int(uv[1])
+        window = seg[max(row - 1, 0) : row + 2, max(col - 1, 0) : col + 2]
+        hits += bool(np.isin(window, env.robot.ee_geom_ids).any())
+    assert hits == 5
+
+
+def test_projection_matches_rendered_geom_centres():
+    env = gym.make(ENV_ID, image_size=128).unwrapped
+    env.reset(seed=0)
+    seg = env.obs_renderer().segmentation(env.data, C.FIXED_CAMERA)
+    table_top = env.model.geom("table_top").id
+    rows, cols = np.nonzero(seg == table_top)
+    # The centroid of the table-top pixels vs the projection of its visible top face is not
+    # exact; instead, project the rendered depth back and compare: depth of the table top.
+    depth = env.obs_renderer().depth(env.data, C.FIXED_CAMERA)
+    K = env.camera_intrinsics()
+    T = env.camera_pose()
+    from faf_sim.cameras.projection import project, unproject
+
+    uv = np.stack([cols + 0.5, rows + 0.5], axis=1)
+    points = unproject(uv, depth[rows, cols], K, T)
+    top_z = env.data.geom_xpos[table_top][2] + env.model.geom_size[table_top][2]
+    assert np.median(np.abs(points[:, 2] - top_z)) < 0.003
+    uv_back, _ = project(points, K, T)
+    assert np.abs(uv_back - uv).max() < 1e-6
