@@ -71,9 +71,7 @@ def register_all() -> None:
 def tasks(benchmark_only: bool = False) -> dict[str, TaskInfo]:
     """All registered tasks by name, sorted; `benchmark_only` keeps the paper's 13."""
     return {
-        name: info
-        for name, info in sorted(_TASKS.items())
-        if info.benchmark or not benchmark_only
+        name: info for name, info in sorted(_TASKS.items()) if info.benchmark or not benchmark_only
     }
 
 

@@ -66,6 +66,7 @@ def render_prop(name: str, px: int) -> np.ndarray:
     with mujoco.Renderer(model, px, px) as renderer:
         renderer.update_scene(data, cam)
         img = renderer.render().copy()
+    cv2.rectangle(img, (0, 0), (9 * len(name) + 8, 22), (255, 255, 255), -1)
     cv2.putText(img, name, (4, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (0, 0, 0), 1, cv2.LINE_AA)
     return img
 

@@ -59,7 +59,11 @@ class ReachTargetEnv(FafEnv):
     def _initialize_episode(self, rng: np.random.Generator, options: dict[str, Any]) -> None:
         self.target_pose = np.concatenate(
             [
-                [rng.uniform(0.45, 0.85), rng.uniform(-0.3, 0.3), TABLE_TOP_Z_M + rng.uniform(0.1, 0.3)],
+                [
+                    rng.uniform(0.45, 0.85),
+                    rng.uniform(-0.3, 0.3),
+                    TABLE_TOP_Z_M + rng.uniform(0.1, 0.3),
+                ],
                 top_down_grasp_quat(rng.uniform(-np.pi / 3, np.pi / 3)),
             ]
         )

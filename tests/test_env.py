@@ -26,7 +26,9 @@ def test_observation_keys_and_shapes():
     assert obs["qpos"].shape == (11,) and obs["qvel"].shape == (11,)
     assert obs["ee_pose"].shape == (7,) and obs["gripper"].shape == (1,)
     for camera in (C.FIXED_CAMERA, C.HAND_CAMERA):
-        assert obs[f"{camera}_rgb"].shape == (128, 128, 3) and obs[f"{camera}_rgb"].dtype == np.uint8
+        assert (
+            obs[f"{camera}_rgb"].shape == (128, 128, 3) and obs[f"{camera}_rgb"].dtype == np.uint8
+        )
         assert obs[f"{camera}_depth"].shape == (128, 128)
         assert obs[f"{camera}_rgb"].std() > 5  # not a blank image
     assert "instruction" in info and "success" in info

@@ -25,7 +25,9 @@ class BlockEnv(FafEnv):
             size=[0.15, 0.15, PEDESTAL_TOP_M / 2],
             pos=[0, 0, PEDESTAL_TOP_M / 2],
         )
-        block = spec.worldbody.add_body(name="block", pos=[0.6, 0.078, PEDESTAL_TOP_M + BLOCK_HALF_M])
+        block = spec.worldbody.add_body(
+            name="block", pos=[0.6, 0.078, PEDESTAL_TOP_M + BLOCK_HALF_M]
+        )
         block.add_freejoint(name="block_free")
         block.add_geom(
             name="block_geom",
@@ -75,5 +77,10 @@ def test_gripper_lifts_and_holds_a_block_without_slip():
         if block_geom in (contact.geom1, contact.geom2):
             other = contact.geom2 if contact.geom1 == block_geom else contact.geom1
             touching.add(env.model.geom(other).name)
-    assert touching and touching <= {"hand_l_pad", "hand_r_pad", "hand_l_distal_body", "hand_r_distal_body"}
+    assert touching and touching <= {
+        "hand_l_pad",
+        "hand_r_pad",
+        "hand_l_distal_body",
+        "hand_r_distal_body",
+    }
     assert env.model.neq == 4  # only the robot's mimic constraints: nothing welds the block

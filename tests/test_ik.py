@@ -21,7 +21,9 @@ def reachable_targets(n: int, seed: int) -> list[np.ndarray]:
     while len(targets) < n:
         q = np.array(
             [
-                0.0, 0.0, 0.0,
+                0.0,
+                0.0,
+                0.0,
                 rng.uniform(0.05, 0.6),  # arm lift
                 rng.uniform(-2.2, -0.4),  # arm flex
                 rng.uniform(-1.0, 1.0),  # arm roll
@@ -65,7 +67,9 @@ def test_random_reachable_targets_are_reached(env):
         rot_err = quat_angle(ee[3:], target[3:])
         if pos_err > 0.005 or rot_err > np.deg2rad(3.0) or not in_range:
             failures.append((i, round(pos_err, 4), round(np.rad2deg(rot_err), 2), in_range))
-    assert not failures, f"targets not reached (index, pos err m, rot err deg, in range): {failures}"
+    assert not failures, (
+        f"targets not reached (index, pos err m, rot err deg, in range): {failures}"
+    )
 
 
 def test_far_target_is_reached_by_moving_the_base(env):

@@ -276,7 +276,7 @@ def test_attach_prefix_rgba_and_errors() -> None:
     assert np.allclose(blue.rgba, (0, 0, 1, 1))
     assert model.joint("red_block_free").type[0] == mujoco.mjtJoint.mjJNT_FREE
     assert model.nv == 12
-    assert mujoco.MjSpec().to_xml() and mujoco.MjModel.from_xml_string(spec.to_xml()).nbody == 3
+    assert mujoco.MjModel.from_xml_string(spec.to_xml()).nbody == 3, "scene XML round-trips"
     with pytest.raises(KeyError, match="unknown prop"):
         attach_prop(spec, "sofa", pos=(0, 0, 0))
     with pytest.raises(ValueError, match="pos has shape"):

@@ -76,7 +76,10 @@ def test_home_keyframe_matches_constants():
 
 
 def _urdf_q(model, data) -> dict[str, float]:
-    return {name: float(data.qpos[model.joint(name).qposadr[0]]) for name in C.ARM_JOINTS + C.HEAD_JOINTS}
+    return {
+        name: float(data.qpos[model.joint(name).qposadr[0]])
+        for name in C.ARM_JOINTS + C.HEAD_JOINTS
+    }
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -90,9 +93,9 @@ def test_grasp_site_and_cameras_match_urdf_forward_kinematics(seed):
         for name in C.ARM_JOINTS + C.HEAD_JOINTS:
             lo, hi = model.joint(name).range
             data.qpos[model.joint(name).qposadr[0]] = rng.uniform(lo, hi)
-        data.qpos[model.joint("torso_lift_joint").qposadr[0]] = 0.5 * data.qpos[
-            model.joint("arm_lift_joint").qposadr[0]
-        ]
+        data.qpos[model.joint("torso_lift_joint").qposadr[0]] = (
+            0.5 * data.qpos[model.joint("arm_lift_joint").qposadr[0]]
+        )
     mujoco.mj_forward(model, data)  # kinematics and camera poses
     q = _urdf_q(model, data)
     q["torso_lift_joint"] = 0.5 * q["arm_lift_joint"]
@@ -102,7 +105,10 @@ def test_grasp_site_and_cameras_match_urdf_forward_kinematics(seed):
     assert np.linalg.norm(data.site("grasp_site").xpos - grasp_ref) < 0.01
     assert np.allclose(data.body("hand_palm_link").xmat.reshape(3, 3), T_palm[:3, :3], atol=1e-3)
     # Cameras: MuJoCo looks along -z; the URDF optical frames along +z.
-    for camera, link in (("head_rgbd_sensor", "head_rgbd_sensor_link"), ("hand_camera", "hand_camera_frame")):
+    for camera, link in (
+        ("head_rgbd_sensor", "head_rgbd_sensor_link"),
+        ("hand_camera", "hand_camera_frame"),
+    ):
         T = urdf.T_root_link(link, q)
         assert np.linalg.norm(data.cam(camera).xpos - T[:3, 3]) < 0.01, camera
         forward = -data.cam(camera).xmat.reshape(3, 3)[:, 2]

@@ -31,7 +31,9 @@ def T_world_cam(data: mujoco.MjData, camera: str | int) -> np.ndarray:
     return T
 
 
-def project(points_world: np.ndarray, K: np.ndarray, T_wc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def project(
+    points_world: np.ndarray, K: np.ndarray, T_wc: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Project world points into pixels.
 
     points_world: (..., 3) [m]. Returns uv_px (..., 2) and depth_m (...,) along the optical axis
@@ -55,10 +57,14 @@ def project_points(
     height: int,
 ) -> tuple[np.ndarray, np.ndarray]:
     """World points (..., 3) [m] -> pixels (..., 2) and depth (...,) [m] in `camera`'s image."""
-    return project(points_world, intrinsics(model, camera, width, height), T_world_cam(data, camera))
+    return project(
+        points_world, intrinsics(model, camera, width, height), T_world_cam(data, camera)
+    )
 
 
-def unproject(uv_px: np.ndarray, depth_m: np.ndarray, K: np.ndarray, T_wc: np.ndarray) -> np.ndarray:
+def unproject(
+    uv_px: np.ndarray, depth_m: np.ndarray, K: np.ndarray, T_wc: np.ndarray
+) -> np.ndarray:
     """Pixels (..., 2) with depth along the optical axis (...,) [m] -> world points (..., 3)."""
     uv = np.asarray(uv_px, dtype=float)
     x = (uv[..., 0] - K[0, 2]) / K[0, 0]

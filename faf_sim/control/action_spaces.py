@@ -26,7 +26,9 @@ class ActionSpec:
 
     @property
     def space(self) -> spaces.Box:
-        return spaces.Box(self.low.astype(np.float32), self.high.astype(np.float32), dtype=np.float32)
+        return spaces.Box(
+            self.low.astype(np.float32), self.high.astype(np.float32), dtype=np.float32
+        )
 
     def validate(self, action) -> tuple[np.ndarray, bool]:
         """Return the action as float64, clipped to the bounds, and whether it was clipped.

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import mink
 import mujoco
 import numpy as np
 
@@ -30,7 +29,7 @@ class IKConfig:
     arm_damping: float = 0.02
     lm_damping: float = 1e-3  # Levenberg-Marquardt damping of the frame task
     solver: str = "daqp"
-    iterations: int = 2  # QP solves per control step, each over dt / iterations
+    iterations: int = 1  # QP solves per control step, each over dt / iterations
 
 
 @dataclass(frozen=True)
@@ -58,6 +57,9 @@ class WholeBodyIK:
     """Differential IK for the grasp site over C.IK_JOINTS."""
 
     def __init__(self, config: IKConfig | None = None):
+        import mink  # imported here: its QP stack costs ~0.4 s, and `import faf_sim` must not
+
+        self._mink = mink
         self.config = config or IKConfig()
         self.model = build_ik_model()
         names = [self.model.joint(i).name for i in range(self.model.njnt)]
@@ -90,6 +92,7 @@ class WholeBodyIK:
         q: (8,) current joint positions in the order of C.IK_JOINTS.
         target_pose: (7,) grasp-site target in the world frame, position and unit quaternion wxyz.
         """
+        mink = self._mink
         self.configuration.update(np.asarray(q, dtype=float))
         target = mink.SE3.from_rotation_and_translation(
             mink.SO3(np.asarray(target_pose[3:], dtype=float)), np.asarray(target_pose[:3])

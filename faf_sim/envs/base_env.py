@@ -18,8 +18,8 @@ from faf_sim.cameras import projection
 from faf_sim.cameras.rendering import CameraRenderer, make_fast
 from faf_sim.control.action_spaces import ActionSpec, make_action_spec
 from faf_sim.control.ik import WholeBodyIK, quat_angle
-from faf_sim.robot import constants as C
 from faf_sim.envs.state_case import StateCase
+from faf_sim.robot import constants as C
 from faf_sim.robot.state import RobotIndex
 from faf_sim.scene.assets import asset_path
 
@@ -42,7 +42,7 @@ class FafEnv(gym.Env):
     ## Observation space (a Dict)
     | key | shape | meaning |
     |---|---|---|
-    | qpos | (11,) | joints in DESIGN §3 order: base x, y [m], yaw [rad], arm lift [m], arm flex, arm roll, wrist flex, wrist roll, head pan, head tilt, hand motor [rad] |
+    | qpos | (11,) | joints in DESIGN §3 order (`faf_sim.robot.constants.JOINTS`) [m, rad] |
     | qvel | (11,) | their velocities [m/s, rad/s] |
     | ee_pose | (7,) | grasp site in the world: position [m], quaternion wxyz (w >= 0) |
     | gripper | (1,) | hand opening on the command scale (0 open, 1 closed) |
@@ -190,11 +190,17 @@ class FafEnv(gym.Env):
         options = dict(options or {})
         mujoco.mj_resetData(self.model, self.data)
         self.set_robot_qpos(
-            {**C.READY_QPOS, "head_pan_joint": self.head_pan_rad, "head_tilt_joint": self.head_tilt_rad}
+            {
+                **C.READY_QPOS,
+                "head_pan_joint": self.head_pan_rad,
+                "head_tilt_joint": self.head_tilt_rad,
+            }
         )
         self._initialize_episode(self.np_random, options)
         mujoco.mj_forward(self.model, self.data)
-        mujoco.mj_step(self.model, self.data, nstep=int(round(self.settle_time_s / self.model.opt.timestep)))
+        mujoco.mj_step(
+            self.model, self.data, nstep=int(round(self.settle_time_s / self.model.opt.timestep))
+        )
         self._place_fixed_camera()
         self._last_target_pose = self.ee_pose()
         obs = self._get_obs()
@@ -259,7 +265,9 @@ class FafEnv(gym.Env):
         self.model.cam_quat[self._head_fixed_id] = quat
         mujoco.mj_forward(self.model, self.data)
 
-    def camera_intrinsics(self, camera: str = C.FIXED_CAMERA, size: int | None = None) -> np.ndarray:
+    def camera_intrinsics(
+        self, camera: str = C.FIXED_CAMERA, size: int | None = None
+    ) -> np.ndarray:
         """(3, 3) K [px] of `camera` at `size` (default: the observation image size)."""
         size = size or self.image_size
         return projection.intrinsics(self.model, camera, size, size)
@@ -271,7 +279,9 @@ class FafEnv(gym.Env):
     def project_to_fixed_camera(self, points_world: np.ndarray, size: int | None = None):
         """World points (..., 3) -> `head_fixed` pixels (..., 2) and depth (...,) [m]."""
         size = size or self.image_size
-        return projection.project_points(self.model, self.data, C.FIXED_CAMERA, points_world, size, size)
+        return projection.project_points(
+            self.model, self.data, C.FIXED_CAMERA, points_world, size, size
+        )
 
     def obs_renderer(self) -> CameraRenderer:
         if self._obs_renderer is None:
@@ -309,7 +319,12 @@ class FafEnv(gym.Env):
         return state
 
     def set_state(self, state: np.ndarray) -> None:
-        mujoco.mj_setState(self.model, self.data, np.asarray(state, dtype=float), mujoco.mjtState.mjSTATE_INTEGRATION)
+        mujoco.mj_setState(
+            self.model,
+            self.data,
+            np.asarray(state, dtype=float),
+            mujoco.mjtState.mjSTATE_INTEGRATION,
+        )
         mujoco.mj_forward(self.model, self.data)
 
     def close(self) -> None:

@@ -1,7 +1,8 @@
 """Control steps per second of ReachTarget, state-only and with two 128 px cameras.
 
-Prints one JSON line: {"state_steps_per_s": ..., "rgb_steps_per_s": ...}, each the median of
-several runs of random ee_pose actions near the robot (one process).
+Prints one JSON line: {"state_steps_per_s": ..., "rgb_steps_per_s": ..., "import_s": ...}: the
+first two are the median of several runs of random ee_pose actions near the robot (one
+process), the last the median wall time of `import faf_sim` in a fresh interpreter.
 """
 
 from __future__ import annotations
@@ -9,6 +10,8 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -38,6 +41,20 @@ def steps_per_second(obs_mode: str, steps: int, runs: int, seed: int = 0) -> flo
     return statistics.median(rates)
 
 
+def import_seconds(runs: int) -> float:
+    """Median wall time of `import faf_sim` in a new Python process [s]."""
+    code = "import time; t = time.perf_counter(); import faf_sim; print(time.perf_counter() - t)"
+    times = [
+        float(
+            subprocess.run(
+                [sys.executable, "-c", code], capture_output=True, text=True, check=True
+            ).stdout
+        )
+        for _ in range(runs)
+    ]
+    return statistics.median(times)
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--steps", type=int, default=200, help="control steps per run")
@@ -46,6 +63,7 @@ def main(argv: list[str] | None = None) -> dict:
     result = {
         "state_steps_per_s": round(steps_per_second("state", args.steps, args.runs), 1),
         "rgb_steps_per_s": round(steps_per_second("rgb", args.steps, args.runs), 1),
+        "import_s": round(import_seconds(args.runs), 3),
     }
     print(json.dumps(result))
     return result

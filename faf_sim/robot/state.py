@@ -40,7 +40,9 @@ class RobotIndex:
             mimic_qpos_adr=model.jnt_qposadr[mimic].copy(),
             grasp_site_id=model.site(C.GRASP_SITE).id,
             base_body_id=base,
-            ee_geom_ids=np.array([g for g in range(model.ngeom) if model.geom_bodyid[g] in ee_bodies]),
+            ee_geom_ids=np.array(
+                [g for g in range(model.ngeom) if model.geom_bodyid[g] in ee_bodies]
+            ),
             robot_geom_ids=np.array(
                 [g for g in range(model.ngeom) if model.geom_bodyid[g] in robot_bodies]
             ),

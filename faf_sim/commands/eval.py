@@ -1,0 +1,191 @@
+"""`faf-sim eval`: per-task success rates of a policy (paper Table 3 layout, Wilson 95% CIs)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} is not >= 1")
+    return value
+
+
+def parse_shard(text: str) -> tuple[int, int]:
+    """"i/n" -> (i, n) with 0 <= i < n."""
+    try:
+        index, count = (int(part) for part in text.split("/"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"shard {text!r} is not of the form i/n (e.g. 0/4)"
+        ) from None
+    if count < 1 or not 0 <= index < count:
+        raise argparse.ArgumentTypeError(f"shard {text!r} needs n >= 1 and 0 <= i < n")
+    return index, count
+
+
+def register(subparsers) -> None:
+    from faf_sim.eval.rollout import POLICIES
+
+    p = subparsers.add_parser(
+        "eval",
+        help="per-task success rates of a policy (Table 3 layout, Wilson 95%% intervals)",
+        description="Runs N episodes per task with seeds S..S+N-1, each until success or "
+        "max_episode_steps, prints the success table (rows: policies, columns: tasks + Avg., "
+        "in %%) and writes a JSON report (and a Markdown table next to it).",
+    )
+    p.add_argument("--policy", required=True, choices=sorted(POLICIES))
+    p.add_argument("--tasks", default="all", help='"all" (the 13 benchmark tasks) or Name,Name')
+    p.add_argument("--episodes", type=positive_int, default=20, help="episodes per task")
+    p.add_argument("--seed-start", type=int, default=0, help="first seed S")
+    p.add_argument("--workers", type=positive_int, default=1, help="processes (spawn)")
+    p.add_argument(
+        "--shard", type=parse_shard, default=(0, 1), metavar="i/n",
+        help="run only the seeds whose index (0..N-1) is i modulo n",
+    )
+    p.add_argument("--json", required=True, help="output JSON path")
+    p.add_argument("--markdown", default=None, help="Markdown table (default: JSON path .md)")
+    p.add_argument("--video", default=None, metavar="DIR", help="one mp4 per episode here")
+    p.set_defaults(func=run)
+
+
+def git_commit() -> str | None:
+    """The checkout's commit, when faf_sim runs from a git checkout."""
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=Path(__file__).resolve().parent,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if out.returncode != 0:
+        return None
+    return out.stdout.strip() or None
+
+
+def run_jobs(policy: str, jobs: list[tuple[str, int]], workers: int, video_dir: str | None):
+    """EpisodeResults of `jobs` ((task, seed) pairs) in their order, with a progress bar."""
+    from tqdm import tqdm
+
+    from faf_sim.eval.rollout import EpisodeRunner, worker_init, worker_run
+
+    results = {}
+    bar = tqdm(total=len(jobs), desc=f"eval {policy}", unit="ep", file=sys.stderr)
+    successes = 0
+
+    def record(result) -> None:
+        nonlocal successes
+        results[(result.task, result.seed)] = result
+        successes += result.success
+        bar.set_postfix_str(f"{result.task} ok={successes}/{len(results)}")
+        bar.update()
+
+    try:
+        if workers == 1:
+            runner = EpisodeRunner(policy, video_dir)
+            try:
+                for task, seed in jobs:
+                    record(runner(task, seed))
+            finally:
+                runner.close()
+        else:
+            import multiprocessing
+
+            ctx = multiprocessing.get_context("spawn")
+            with ctx.Pool(workers, initializer=worker_init, initargs=(policy, video_dir)) as pool:
+                for result in pool.imap_unordered(worker_run, jobs, chunksize=1):
+                    record(result)
+    finally:
+        bar.close()
+    return [results[job] for job in jobs]
+
+
+def run(args: argparse.Namespace) -> int:
+    import faf_sim
+    from faf_sim.eval.success_stats import summarize_episodes
+    from faf_sim.eval.tables import order_tasks, success_table
+    from faf_sim.registry import tasks as registered_tasks
+    from faf_sim.registry import resolve_task_names
+
+    try:
+        names = resolve_task_names(args.tasks)
+    except ValueError as err:
+        print(f"faf-sim eval: {err}", file=sys.stderr)
+        return 2
+    if not names:
+        print(
+            "faf-sim eval: --tasks all, but no benchmark task is registered yet (registered: "
+            f"{', '.join(registered_tasks()) or 'none'}); name tasks with --tasks Name,Name",
+            file=sys.stderr,
+        )
+        return 2
+    names = order_tasks(names)
+    index, count = args.shard
+    all_seeds = [args.seed_start + i for i in range(args.episodes)]
+    seeds = [s for i, s in enumerate(all_seeds) if i % count == index]
+    if not seeds:
+        print(
+            f"faf-sim eval: shard {index}/{count} of {args.episodes} episodes has no seeds",
+            file=sys.stderr,
+        )
+        return 2
+    video_dir = None
+    if args.video:
+        video_dir = str(Path(args.video))
+        Path(video_dir).mkdir(parents=True, exist_ok=True)
+
+    jobs = [(name, seed) for name in names for seed in seeds]
+    start = time.perf_counter()
+    results = run_jobs(args.policy, jobs, args.workers, video_dir)
+    episodes = [r.to_dict() for r in results]
+    summary = summarize_episodes(episodes, names)
+    report: dict[str, Any] = {
+        "policy": args.policy,
+        **summary,
+        "seeds": seeds,
+        "seed_start": args.seed_start,
+        "episodes_per_task": args.episodes,
+        "shard": {"index": index, "count": count},
+        "workers": args.workers,
+        "wall_s": time.perf_counter() - start,
+        "faf_sim_version": faf_sim.__version__,
+        "git_commit": git_commit(),
+        "command_line": shlex.join(sys.argv),
+        "args": {k: v for k, v in vars(args).items() if k != "func"},
+        "video_dir": video_dir,
+        "episodes": episodes,
+    }
+    out = Path(args.json)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2) + "\n")
+    table = success_table({args.policy: report}, names)
+    title = f"Success rates [%], {args.policy}, seeds {seeds[0]}..{seeds[-1]}"
+    if count > 1:
+        title += f" (shard {index}/{count}: {len(seeds)} of {args.episodes} per task)"
+    markdown = "\n".join(
+        [title, "", table, "", "Wilson 95% intervals:", "",
+         success_table({args.policy: report}, names, show_ci=True), ""]
+    )
+    Path(args.markdown or out.with_suffix(".md")).write_text(markdown)
+    print(title)
+    print(table)
+    errors = [r for r in results if r.error]
+    if errors:
+        print(f"\n{len(errors)} episode(s) raised (counted as failures); first:", file=sys.stderr)
+        print(f"{errors[0].task} seed {errors[0].seed}:\n{errors[0].error}", file=sys.stderr)
+        return 1
+    return 0

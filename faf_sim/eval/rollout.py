@@ -1,0 +1,197 @@
+"""One evaluation episode of a policy on a task, and the per-process runner that `faf-sim eval`
+uses (in the main process or in each "spawn" worker).
+
+An episode is fully determined by (task, policy, seed): `env.reset(seed=seed)`, and the policy
+draws its own randomness from the same seed, so running the seeds in any order, in any number
+of processes, gives the same results.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from faf_sim.robot import constants as C
+
+VIDEO_CAMERA = C.FIXED_CAMERA  # "head_fixed": the camera of the paper's policy inputs
+
+
+class Policy(Protocol):
+    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray: ...
+
+
+class RandomPolicy:
+    """Uniform samples of the action space, seeded from the episode seed."""
+
+    def __init__(self, env, seed: int):
+        self.space = env.action_space
+        self.space.seed(int(seed))
+
+    def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        return self.space.sample()
+
+
+def _expert(env, seed: int) -> Policy:
+    from faf_sim.registry import make_expert
+
+    return make_expert(env, seed)
+
+
+# name -> factory(env, seed) -> Policy, called after `env.reset(seed=seed)`.
+POLICIES: dict[str, Callable[[Any, int], Policy]] = {
+    "expert": _expert,
+    "random": RandomPolicy,
+}
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """What one episode gave.
+
+    steps: control steps taken; sim_s: simulated time of those steps [s] (reset's settling not
+    counted); wall_s: wall-clock time of the episode, reset and policy included [s];
+    success_step: the step at which success was first seen (0 = already at reset), else None;
+    error: the traceback if the episode raised (then it counts as a failure).
+    """
+
+    task: str
+    seed: int
+    success: bool
+    steps: int
+    sim_s: float
+    wall_s: float
+    success_step: int | None
+    error: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def video_name(task: str, seed: int) -> str:
+    return f"{task}_seed{seed}.mp4"
+
+
+def run_episode(
+    env, task: str, seed: int, policy: str = "expert", video_path: str | Path | None = None
+) -> EpisodeResult:
+    """Run `policy` on `env` (made by gym.make, so with its TimeLimit) from `reset(seed=seed)`
+    until success (the env terminates on it) or truncation at max_episode_steps.
+
+    With `video_path`, `env` must have render_mode="rgb_array"; every frame, the reset one
+    included, goes to an mp4 there.
+    """
+    if policy not in POLICIES:
+        raise ValueError(f"unknown policy {policy!r}; known: {', '.join(POLICIES)}")
+    start = time.perf_counter()
+    obs, info = env.reset(seed=int(seed))
+    actor = POLICIES[policy](env, int(seed))
+    data = env.unwrapped.data
+    sim_start_s = data.time
+    writer = None
+    if video_path is not None:
+        from faf_sim.eval.video import Mp4Writer
+
+        writer = Mp4Writer(video_path, fps=env.metadata.get("render_fps", 10))
+        writer.append(env.render())
+    steps, success_step = 0, None
+    try:
+        if info.get("success"):
+            success_step = 0
+        while success_step is None:
+            obs, _, terminated, truncated, info = env.step(actor.act(obs))
+            steps += 1
+            if writer is not None:
+                writer.append(env.render())
+            if info.get("success"):
+                success_step = steps
+            if terminated or truncated:
+                break
+    finally:
+        if writer is not None:
+            writer.close()
+    return EpisodeResult(
+        task=task,
+        seed=int(seed),
+        success=success_step is not None,
+        steps=steps,
+        sim_s=float(data.time - sim_start_s),
+        wall_s=time.perf_counter() - start,
+        success_step=success_step,
+    )
+
+
+class EpisodeRunner:
+    """Runs (task, seed) episodes of one policy, keeping one env per task for reuse.
+
+    Episodes that raise are returned as failures with their traceback, so that one broken task
+    does not stop an evaluation of thirteen.
+    """
+
+    def __init__(self, policy: str, video_dir: str | Path | None = None):
+        if policy not in POLICIES:
+            raise ValueError(f"unknown policy {policy!r}; known: {', '.join(POLICIES)}")
+        self.policy = policy
+        self.video_dir = None if video_dir is None else Path(video_dir)
+        self._envs: dict[str, Any] = {}
+
+    def env(self, task: str):
+        if task not in self._envs:
+            import gymnasium as gym
+
+            import faf_sim  # noqa: F401  (registers the tasks)
+            from faf_sim.registry import env_id
+
+            kwargs = {}
+            if self.video_dir is not None:
+                kwargs = {"render_mode": "rgb_array", "render_camera": VIDEO_CAMERA}
+            self._envs[task] = gym.make(env_id(task), **kwargs)
+        return self._envs[task]
+
+    def __call__(self, task: str, seed: int) -> EpisodeResult:
+        start = time.perf_counter()
+        video = None if self.video_dir is None else self.video_dir / video_name(task, seed)
+        try:
+            return run_episode(self.env(task), task, seed, self.policy, video)
+        except Exception:  # noqa: BLE001  (reported in the results, counted as a failure)
+            env = self._envs.pop(task, None)  # its state is unknown now: rebuild it
+            if env is not None:
+                try:
+                    env.close()
+                except Exception:  # noqa: BLE001
+                    pass
+            return EpisodeResult(
+                task=task,
+                seed=int(seed),
+                success=False,
+                steps=0,
+                sim_s=0.0,
+                wall_s=time.perf_counter() - start,
+                success_step=None,
+                error=traceback.format_exc(),
+            )
+
+    def close(self) -> None:
+        for env in self._envs.values():
+            env.close()
+        self._envs.clear()
+
+
+# ---------------------------------------------------------------- "spawn" worker processes
+_WORKER_RUNNER: EpisodeRunner | None = None
+
+
+def worker_init(policy: str, video_dir: str | None) -> None:
+    """Pool initializer: each worker process makes its own runner (and so its own envs)."""
+    global _WORKER_RUNNER
+    _WORKER_RUNNER = EpisodeRunner(policy, video_dir)
+
+
+def worker_run(job: tuple[str, int]) -> EpisodeResult:
+    assert _WORKER_RUNNER is not None, "worker_init was not called"
+    return _WORKER_RUNNER(*job)

@@ -1,0 +1,249 @@
+"""StackCup: rotate the mobile base and nest one cup inside another on a table.
+
+Task description:
+    Two identical plastic cups stand on a dining table in front of the robot, one to its right
+    and one to its left. The robot grasps the right cup from above, rotates its base towards the
+    left cup and lowers the first cup into it, then releases it. The cups only nest if the upper
+    cup's 5 cm bottom enters the 7 cm mouth of the lower one, so a base-rotation error of a few
+    degrees (a few cm at the cup) makes the task fail.
+
+Randomizations:
+    - the cup to move: bearing -38..-22 deg from the robot, 0.6-0.7 m from it (on the table);
+    - the target cup: bearing +22..+38 deg, 0.6-0.7 m; both cups' yaw about their axis;
+    - the robot's start: x, y +-3 cm, yaw +-5 deg;
+    - the expert: speed x0.8-1.2, approach height, release height, pauses.
+
+Success conditions:
+    - the moved cup nested in the target cup: its bottom below the target cup's rim and its
+      axis within 1.5 cm of the target cup's axis (horizontally), both cups upright (< 15 deg);
+    - the moved cup at rest (linear speed < 2 cm/s);
+    - the gripper released: no contact between the fingers and the moved cup.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from faf_sim.control.motion import Segment
+from faf_sim.control.rotations import top_down_grasp_quat, yaw_quat
+from faf_sim.envs.base_env import FafEnv
+from faf_sim.envs.expert import SegmentExpert
+from faf_sim.envs.state_case import StateCase
+from faf_sim.registry import register_task
+from faf_sim.scene.props import attach_prop
+
+# MJCF names.
+TABLE = "table"
+SOURCE_PREFIX = "source_"
+TARGET_PREFIX = "target_"
+CUP = "cup"
+SOURCE_CUP_BODY = SOURCE_PREFIX + CUP
+TARGET_CUP_BODY = TARGET_PREFIX + CUP
+SOURCE_CUP_FREE = SOURCE_PREFIX + "cup_free"
+TARGET_CUP_FREE = TARGET_PREFIX + "cup_free"
+TARGET_CUP_RIM = TARGET_PREFIX + "cup_rim"
+
+# Scene layout [m]: the table turned so that its 1.2 m side faces the robot.
+TABLE_POS_M = (0.8, 0.0, 0.0)
+TABLE_YAW_RAD = np.pi / 2
+TABLE_TOP_Z_M = 0.75
+CUP_HEIGHT_M = 0.08
+CUP_BOTTOM_RADIUS_M = 0.025
+CUP_BEARING_RAD = (np.deg2rad(12.0), np.deg2rad(20.0))  # each cup, on either side
+CUP_DISTANCE_M = (0.5, 0.6)
+
+# Success thresholds.
+NEST_AXIS_TOLERANCE_M = 0.015
+UPRIGHT_TOLERANCE_RAD = np.deg2rad(15.0)
+REST_SPEED_M_S = 0.02
+
+# Expert: grasp-site height above the cup's bottom when holding it (pads on the top 2 cm).
+GRASP_HEIGHT_M = 0.05
+
+
+@register_task("StackCup", max_episode_steps=300)
+class StackCupEnv(FafEnv):
+    """Nest the right-hand cup inside the left-hand cup; see the module docstring."""
+
+    head_pan_rad = 0.0
+    head_tilt_rad = -0.55
+
+    def _build_scene(self, spec: mujoco.MjSpec) -> None:
+        attach_prop(spec, TABLE, TABLE_POS_M, yaw_quat(TABLE_YAW_RAD))
+        top = (0.6, -0.3, TABLE_TOP_Z_M)
+        attach_prop(spec, CUP, top, prefix=SOURCE_PREFIX)
+        attach_prop(spec, CUP, (0.6, 0.3, TABLE_TOP_Z_M), prefix=TARGET_PREFIX,
+                    rgba=(0.95, 0.55, 0.2, 1.0))
+
+    # ------------------------------------------------------------------ episode
+    def _initialize_episode(self, rng: np.random.Generator, options: dict[str, Any]) -> None:
+        self.source_side = 1.0 if rng.uniform() < 0.5 else -1.0  # +1: the cup to move on the left
+        for joint, side in ((SOURCE_CUP_FREE, self.source_side),
+                            (TARGET_CUP_FREE, -self.source_side)):
+            angle = side * rng.uniform(*CUP_BEARING_RAD)
+            distance = rng.uniform(*CUP_DISTANCE_M)
+            pos = [distance * np.cos(angle), distance * np.sin(angle), TABLE_TOP_Z_M]
+            self._set_free(joint, pos, yaw_quat(rng.uniform(-np.pi, np.pi)))
+        self.set_robot_qpos({
+            "base_x": rng.uniform(-0.03, 0.03),
+            "base_y": rng.uniform(-0.03, 0.03),
+            "base_yaw": rng.uniform(-np.deg2rad(5.0), np.deg2rad(5.0)),
+        })
+
+    def _set_free(self, joint: str, pos, quat) -> None:
+        adr = self.model.joint(joint).qposadr[0]
+        self.data.qpos[adr:adr + 3] = pos
+        self.data.qpos[adr + 3:adr + 7] = quat
+        dof = self.model.joint(joint).dofadr[0]
+        self.data.qvel[dof:dof + 6] = 0.0
+
+    def instruction(self) -> str:
+        return "Stack cup"
+
+    # ------------------------------------------------------------------ success
+    def _cup_axis(self, body: str) -> np.ndarray:
+        return self.data.body(body).xmat.reshape(3, 3)[:, 2]
+
+    def _finger_contact(self, body: str) -> bool:
+        body_id = self.model.body(body).id
+        ee = set(self.robot.ee_geom_ids.tolist())
+        for i in range(self.data.ncon):
+            contact = self.data.contact[i]
+            g1, g2 = contact.geom1, contact.geom2
+            b1, b2 = self.model.geom_bodyid[g1], self.model.geom_bodyid[g2]
+            if (b1 == body_id and g2 in ee) or (b2 == body_id and g1 in ee):
+                return True
+        return False
+
+    def _evaluate(self) -> dict[str, Any]:
+        source = self.data.body(SOURCE_CUP_BODY)
+        target = self.data.body(TARGET_CUP_BODY)
+        rim_z = float(self.data.site(TARGET_CUP_RIM).xpos[2])
+        bottom_below_rim_m = rim_z - float(source.xpos[2])
+        # Horizontal distance of the source cup's bottom from the target cup's axis.
+        axis = self._cup_axis(TARGET_CUP_BODY)
+        rel = source.xpos - target.xpos
+        axis_offset_m = float(np.linalg.norm(rel - np.dot(rel, axis) * axis))
+        tilt_source = float(np.arccos(np.clip(self._cup_axis(SOURCE_CUP_BODY)[2], -1, 1)))
+        tilt_target = float(np.arccos(np.clip(axis[2], -1, 1)))
+        speed = float(np.linalg.norm(self.data.qvel[self._source_dof():self._source_dof() + 3]))
+        released = not self._finger_contact(SOURCE_CUP_BODY)
+        nested = (bottom_below_rim_m > 0.0 and axis_offset_m < NEST_AXIS_TOLERANCE_M
+                  and bottom_below_rim_m < CUP_HEIGHT_M)
+        upright = max(tilt_source, tilt_target) < UPRIGHT_TOLERANCE_RAD
+        at_rest = speed < REST_SPEED_M_S
+        return {
+            "success": bool(nested and upright and at_rest and released),
+            "bottom_below_rim_m": bottom_below_rim_m,
+            "axis_offset_m": axis_offset_m,
+            "cup_tilt_rad": max(tilt_source, tilt_target),
+            "cup_speed_m_s": speed,
+            "gripper_released": released,
+        }
+
+    def _source_dof(self) -> int:
+        return int(self.model.joint(SOURCE_CUP_FREE).dofadr[0])
+
+    # ------------------------------------------------------------------ expert
+    def make_expert(self, rng: np.random.Generator) -> SegmentExpert:
+        speed = rng.uniform(0.8, 1.2)
+        approach_m = rng.uniform(0.08, 0.12)
+        release_m = rng.uniform(0.025, 0.035)  # source-cup bottom above the target's bottom
+        carry_m = rng.uniform(0.10, 0.14)  # clearance of the cup bottom over the target rim
+
+        def grasp_quat() -> np.ndarray:
+            # Fingers close across the cup, the hand along the robot's bearing to it.
+            cup = self.data.body(SOURCE_CUP_BODY).xpos
+            base = self.data.body("base_link").xpos
+            return top_down_grasp_quat(np.arctan2(cup[1] - base[1], cup[0] - base[0]))
+
+        def above_source() -> np.ndarray:
+            cup = self.data.body(SOURCE_CUP_BODY).xpos
+            return np.concatenate([cup + [0, 0, GRASP_HEIGHT_M + approach_m], grasp_quat()])
+
+        def at_source() -> np.ndarray:
+            cup = self.data.body(SOURCE_CUP_BODY).xpos
+            return np.concatenate([cup + [0, 0, GRASP_HEIGHT_M], self.ee_pose()[3:]])
+
+        def lifted() -> np.ndarray:
+            pose = self.ee_pose().copy()
+            pose[2] = TABLE_TOP_Z_M + CUP_HEIGHT_M + carry_m + GRASP_HEIGHT_M
+            return pose
+
+        def held_offset() -> np.ndarray:
+            # Where the cup sits relative to the grasp site right now (world frame).
+            return self.data.body(SOURCE_CUP_BODY).xpos - self.ee_pose()[:3]
+
+        def place_quat() -> np.ndarray:
+            target = self.data.body(TARGET_CUP_BODY).xpos
+            base = self.data.body("base_link").xpos
+            return top_down_grasp_quat(np.arctan2(target[1] - base[1], target[0] - base[0]))
+
+        def above_target() -> np.ndarray:
+            target = self.data.body(TARGET_CUP_BODY).xpos
+            site = target - held_offset()
+            site[2] = self.ee_pose()[2]
+            return np.concatenate([site, place_quat()])
+
+        def into_target() -> np.ndarray:
+            target = self.data.body(TARGET_CUP_BODY).xpos
+            site = target - held_offset()
+            site[2] = self.ee_pose()[2] - (self.data.body(SOURCE_CUP_BODY).xpos[2]
+                                           - target[2] - release_m)
+            return np.concatenate([site, self.ee_pose()[3:]])
+
+        def retreat() -> np.ndarray:
+            pose = self.ee_pose().copy()
+            pose[2] += 0.12
+            return pose
+
+        s = speed
+        segments = [
+            Segment(above_source, 3.0 / s, gripper=0.0, name="approach"),
+            Segment(at_source, 1.5 / s, name="descend"),
+            Segment(None, 1.0, gripper=1.0, name="grasp"),
+            Segment(None, rng.uniform(0.2, 0.5), name="settle"),
+            Segment(lifted, 1.5 / s, name="lift"),
+            Segment(above_target, 4.0 / s, name="turn to target"),
+            Segment(None, rng.uniform(0.3, 0.6), name="pause"),
+            Segment(above_target, 1.0 / s, name="align"),
+            Segment(into_target, 1.5 / s, name="lower"),
+            Segment(None, 0.8, gripper=0.0, name="release"),
+            Segment(retreat, 1.5 / s, name="retreat"),
+            Segment(None, 1.0, name="wait"),
+        ]
+        return SegmentExpert(self, segments)
+
+    # ------------------------------------------------------------------ state cases
+    def state_cases(self) -> list[StateCase]:
+        def nest(env: StackCupEnv, height_m: float, offset_m: float) -> None:
+            target = env.data.body(TARGET_CUP_BODY)
+            pos = target.xpos + np.array([offset_m, 0.0, height_m])
+            env._set_free(SOURCE_CUP_FREE, pos, target.xquat)
+            mujoco.mj_forward(env.model, env.data)
+
+        def nested(env: StackCupEnv) -> None:
+            nest(env, 0.04, 0.0)
+            mujoco.mj_step(env.model, env.data, nstep=500)
+
+        def on_rim(env: StackCupEnv) -> None:
+            # Resting tilted against the rim: not nested, off-axis.
+            nest(env, CUP_HEIGHT_M + 0.002, 0.03)
+
+        def hovering(env: StackCupEnv) -> None:
+            # Held above the target cup, bottom 2 cm above its rim.
+            nest(env, CUP_HEIGHT_M + 0.02, 0.0)
+
+        def beside(env: StackCupEnv) -> None:
+            nest(env, 0.0, 0.09)
+
+        return [
+            StateCase("nested and released", True, nested),
+            StateCase("resting on the rim, off-axis", False, on_rim),
+            StateCase("hovering above the rim", False, hovering),
+            StateCase("standing beside the target cup", False, beside),
+        ]
+
