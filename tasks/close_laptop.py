@@ -22,7 +22,12 @@ import mujoco
 import numpy as np
 
 from faf_sim.control.motion import Segment, min_jerk
-from faf_sim.control.rotations import mat_from_quat, top_down_grasp_quat, yaw_quat
+from faf_sim.control.rotations import (
+    front_grasp_quat,
+    mat_from_quat,
+    top_down_grasp_quat,
+    yaw_quat,
+)
 from faf_sim.envs.base_env import FafEnv
 from faf_sim.envs.expert import SegmentExpert
 from faf_sim.envs.state_case import StateCase
@@ -56,8 +61,14 @@ SCREEN_LENGTH_M = 0.22  # hinge to top edge
 SCREEN_THICKNESS_M = 0.007
 FINGERTIP_OFFSET_M = 0.02  # closed fingertips beyond the grasp site, along the approach axis
 
+# Hand pitch below horizontal while sweeping [rad]: pointing straight down, the grasp site
+# reaches only ~0.93 m, under a vertical screen's top edge.
+MIN_PITCH_RAD = 0.6
+MAX_PITCH_RAD = 1.1
+DRIVE_SPEED_M_S = 0.12  # mean hand speed while the base drives (its limit is 0.3 m/s)
+
 CLOSED_RAD = 0.08
-AT_REST_RAD_S = 0.05
+AT_REST_RAD_S = 0.01
 
 
 def path_segments(
@@ -156,39 +167,51 @@ class CloseLaptopEnv(FafEnv):
         normal = np.array([s, 0.0, c])
         return hinge + R @ (along_m * direction + (SCREEN_THICKNESS_M + out_m) * normal)
 
+    def _tool_quat(self, pitch_rad: float) -> np.ndarray:
+        """Hand orientation pointing away from the robot over the laptop, `pitch_rad` down."""
+        return front_grasp_quat(self.laptop_yaw_rad, pitch_rad)
+
     def make_expert(self, rng: np.random.Generator) -> SegmentExpert:
         slow = 1.0 / rng.uniform(0.8, 1.2)  # duration scale of this demonstration
-        quat = top_down_grasp_quat(self.laptop_yaw_rad + np.pi / 2 + rng.uniform(-0.2, 0.2))
-        along = rng.uniform(0.14, 0.18)  # where on the screen the fingertips push
-        push = rng.uniform(0.002, 0.006)  # how far the path runs into the screen
-        start_rad = self.open_rad + rng.uniform(0.08, 0.15)  # just behind the screen
+        along = rng.uniform(0.18, 0.2)  # where on the screen the fingertips push
+        push = rng.uniform(0.002, 0.006)  # how far the path finally runs into the screen
+        behind_m = rng.uniform(0.03, 0.04)  # fingertips behind the screen's back at the start
+        start_rad = self.open_rad + rng.uniform(0.0, 0.05)
         end_rad = -0.02
 
-        def tip_pose(point: np.ndarray) -> np.ndarray:
-            return np.concatenate([point + [0, 0, FINGERTIP_OFFSET_M], quat])
+        def tip_pose(point: np.ndarray, pitch_rad: float) -> np.ndarray:
+            quat = self._tool_quat(pitch_rad)
+            approach = mat_from_quat(quat)[:, 2]
+            return np.concatenate([point - FINGERTIP_OFFSET_M * approach, quat])
+
+        def pitch_at(angle_rad: float) -> float:
+            # The hand lies along the screen where it can; it cannot reach high enough pointing
+            # straight down, so near vertical screens it stays tilted (fingertips still behind).
+            return float(np.clip(angle_rad, MIN_PITCH_RAD, MAX_PITCH_RAD))
 
         def sweep(s: float) -> np.ndarray:
             angle = start_rad + s * (end_rad - start_rad)
-            out = -push * min(1.0, 4.0 * s, 4.0 * (1.0 - s))
-            return tip_pose(self._screen_point(angle, along, out))
+            out = behind_m * (1.0 - s) ** 2 - push * min(1.0, 4.0 * s)
+            return tip_pose(self._screen_point(angle, along, out), pitch_at(angle))
 
         ee = self.ee_pose()
-        behind = self._screen_point(start_rad, along, 0.02)
-        top_z_m = self._screen_point(self.open_rad, SCREEN_LENGTH_M, 0.0)[2]
-        clear_z_m = max(top_z_m, behind[2]) + rng.uniform(0.06, 0.09)
-        raised = np.array([ee[0], ee[1], clear_z_m])
-        above = np.array([behind[0] + rng.uniform(-0.02, 0.02),
+        behind = self._screen_point(start_rad, along, behind_m)
+        top = self._screen_point(self.open_rad, SCREEN_LENGTH_M, behind_m)
+        clear_z_m = top[2] + rng.uniform(0.02, 0.04)
+        start_pitch = pitch_at(start_rad)
+        above = np.array([behind[0] + rng.uniform(-0.01, 0.01),
                           behind[1] + rng.uniform(-0.02, 0.02), clear_z_m])
-        drive_s = max(2.5, np.linalg.norm(above[:2] - raised[:2]) / 0.17)
+        raised = np.array([ee[0], ee[1], clear_z_m])
+        drive_s = max(2.5, np.linalg.norm(above[:2] - raised[:2]) / DRIVE_SPEED_M_S)
         closed = self._screen_point(0.0, along, 0.0)
         segments = [
-            Segment(tip_pose(raised), 2.0 * slow, gripper=1.0, name="raise the hand"),
-            Segment(tip_pose(above), drive_s * slow, name="reach over the screen"),
-            Segment(tip_pose(behind), 1.5 * slow, name="lower behind the screen"),
-            Segment(None, rng.uniform(0.0, 0.4), name="pause"),
+            Segment(tip_pose(raised, start_pitch), 2.5 * slow, gripper=1.0, name="raise the hand"),
+            Segment(tip_pose(above, start_pitch), drive_s * slow, name="reach over the screen"),
+            Segment(None, 0.8 + rng.uniform(0.0, 0.4), name="settle over the screen"),
+            Segment(tip_pose(behind, start_pitch), 1.5 * slow, name="lower behind the screen"),
             *path_segments(sweep, 3.5 * slow, self.control_dt, "sweep the screen shut"),
-            Segment(tip_pose(closed + [0, 0, 0.02]), 0.8 * slow, name="ease off"),
-            Segment(tip_pose(closed + [0, 0, 0.15]), 1.2 * slow, name="lift away"),
+            Segment(tip_pose(closed + [0, 0, 0.02], MIN_PITCH_RAD), 0.8 * slow, name="ease off"),
+            Segment(tip_pose(closed + [0, 0, 0.15], MIN_PITCH_RAD), 1.2 * slow, name="lift away"),
             Segment(None, 1.0, name="hold"),
         ]
         return SegmentExpert(self, segments)

@@ -172,3 +172,18 @@ def test_projection_matches_rendered_geom_centres():
     assert np.median(np.abs(points[:, 2] - top_z)) < 0.003
     uv_back, _ = project(points, K, T)
     assert np.abs(uv_back - uv).max() < 1e-6
+
+
+def test_render_rgb_array():
+    env = gym.make(ENV_ID, render_mode="rgb_array", render_size=96)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (96, 96, 3) and frame.dtype == np.uint8 and frame.std() > 5
+    env.close()
+    assert gym.make(ENV_ID).render() is None  # no render_mode: nothing rendered
+
+
+def test_bad_constructor_arguments_raise():
+    for kwargs in ({"obs_mode": "pointcloud"}, {"control_mode": "torque"}, {"cameras": ("eye",)}):
+        with pytest.raises(ValueError, match="not in"):
+            gym.make(ENV_ID, **kwargs)

@@ -138,7 +138,9 @@ def test_shards_together_equal_the_full_run(tmp_path, expert_report):
 
 # ---------------------------------------------------------------- bad arguments
 def test_unknown_task_exits_2_with_message(tmp_path, capsys):
-    rc = main(["eval", "--policy", "random", "--tasks", "NoSuchTask", "--json", str(tmp_path / "x")])
+    rc = main(
+        ["eval", "--policy", "random", "--tasks", "NoSuchTask", "--json", str(tmp_path / "x")]
+    )
     assert rc == 2
     assert "NoSuchTask" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
@@ -175,24 +177,20 @@ def test_all_without_benchmark_tasks_says_so(tmp_path, capsys, monkeypatch):
 
 # ---------------------------------------------------------------- table and video
 def test_table_has_a_column_per_task_and_avg():
-    fake = {
-        name: task_summary(k, 20) for name, k in zip(["Extra", *PAPER_TASK_ORDER], range(0, 30, 2))
-    }
+    fake = {name: task_summary(k, 20) for name, k in zip(["Extra", *PAPER_TASK_ORDER], range(14))}
     half = {name: fake[name] for name in ("PushChair", "StackBlock")}
-    text = success_table(
-        {"Ours": {"tasks": fake}, "DP-Goal": {"tasks": half}}, show_ci=True
-    )
+    text = success_table({"Ours": {"tasks": fake}, "DP-Goal": {"tasks": half}}, show_ci=True)
     lines = text.splitlines()
     header = [cell.strip() for cell in lines[0].strip("|").split("|")]
     assert header == ["Method [%]", *PAPER_TASK_ORDER, "Extra", "Avg."]
     assert len(lines) == 4 and lines[2].startswith("| Ours") and lines[3].startswith("| DP-Goal")
     ours = [cell.strip() for cell in lines[2].strip("|").split("|")]
-    assert ours[header.index("PushChair")] == "20 (8-42)"  # 4/20
+    assert ours[header.index("PushChair")] == "10 (3-30)"  # 2/20: Wilson 2.8-30.1 %
     mean = sum(v["success_rate"] for v in fake.values()) / len(fake)
     assert ours[-1] == f"{100 * mean:.0f}"
     goal = [cell.strip() for cell in lines[3].strip("|").split("|")]
     assert goal[header.index("CloseBox")] == "-"
-    assert goal[-1] == f"{100 * (4 + 26) / 40:.0f}"  # mean over the tasks it has
+    assert goal[-1] == f"{100 * (2 + 13) / 40:.0f}"  # mean over the tasks it has
 
 
 def test_printed_table_and_markdown(tmp_path, capsys):
@@ -204,12 +202,15 @@ def test_printed_table_and_markdown(tmp_path, capsys):
 
 
 def test_video_is_written_and_readable(tmp_path):
-    import imageio.v3 as iio
+    import imageio.v2 as imageio
+    import numpy as np
 
-    report = eval_json(tmp_path, *expert_args("--video", str(tmp_path / "videos")))
-    path = tmp_path / "videos" / f"{TASK}_seed0.mp4"
-    assert path.exists()
-    frames = iio.imread(path, plugin="pyav" if _has_pyav() else "FFMPEG")
+    videos = tmp_path / "videos"
+    report = eval_json(tmp_path, *expert_args("--episodes", "1", "--video", str(videos)))
+    path = videos / f"{TASK}_seed0.mp4"
+    assert sorted(p.name for p in videos.iterdir()) == [path.name]
+    with imageio.get_reader(str(path), format="FFMPEG") as reader:
+        frames = np.stack([frame for frame in reader.iter_data()])
     assert frames.shape[0] > 1 and frames.shape[-1] == 3
     assert frames.shape[0] == report["episodes"][0]["steps"] + 1  # reset frame + one per step
     assert frames.std() > 5  # not a blank image

@@ -96,3 +96,15 @@ def test_far_target_is_approached_within_velocity_limits(env):
         limits = np.array([C.VELOCITY_LIMITS[n] for n in C.JOINTS])
         assert np.all(speed <= limits * 1.1 + 1e-3), dict(zip(C.JOINTS, speed.round(3)))
         previous = q
+
+
+def test_arm_moves_before_the_base(env):
+    """A target within the arm's reach is met mostly by the arm: the base stays near."""
+    moves = []
+    for i, target in enumerate(reachable_targets(10, seed=11)):
+        env.reset(seed=i)
+        start = env.robot.qpos(env.data)[:2].copy()
+        for _ in range(30):
+            env.step(np.concatenate([target, [0.0]]).astype(np.float32))
+        moves.append(np.linalg.norm(env.robot.qpos(env.data)[:2] - start))
+    assert np.median(moves) < 0.05, moves

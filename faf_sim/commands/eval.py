@@ -23,7 +23,7 @@ def positive_int(text: str) -> int:
 
 
 def parse_shard(text: str) -> tuple[int, int]:
-    """"i/n" -> (i, n) with 0 <= i < n."""
+    """Parse "i/n" into (i, n), 0 <= i < n."""
     try:
         index, count = (int(part) for part in text.split("/"))
     except ValueError:
@@ -51,7 +51,10 @@ def register(subparsers) -> None:
     p.add_argument("--seed-start", type=int, default=0, help="first seed S")
     p.add_argument("--workers", type=positive_int, default=1, help="processes (spawn)")
     p.add_argument(
-        "--shard", type=parse_shard, default=(0, 1), metavar="i/n",
+        "--shard",
+        type=parse_shard,
+        default=(0, 1),
+        metavar="i/n",
         help="run only the seeds whose index (0..N-1) is i modulo n",
     )
     p.add_argument("--json", required=True, help="output JSON path")
@@ -118,8 +121,8 @@ def run(args: argparse.Namespace) -> int:
     import faf_sim
     from faf_sim.eval.success_stats import summarize_episodes
     from faf_sim.eval.tables import order_tasks, success_table
-    from faf_sim.registry import tasks as registered_tasks
     from faf_sim.registry import resolve_task_names
+    from faf_sim.registry import tasks as registered_tasks
 
     try:
         names = resolve_task_names(args.tasks)
@@ -177,8 +180,16 @@ def run(args: argparse.Namespace) -> int:
     if count > 1:
         title += f" (shard {index}/{count}: {len(seeds)} of {args.episodes} per task)"
     markdown = "\n".join(
-        [title, "", table, "", "Wilson 95% intervals:", "",
-         success_table({args.policy: report}, names, show_ci=True), ""]
+        [
+            title,
+            "",
+            table,
+            "",
+            "Wilson 95% intervals:",
+            "",
+            success_table({args.policy: report}, names, show_ci=True),
+            "",
+        ]
     )
     Path(args.markdown or out.with_suffix(".md")).write_text(markdown)
     print(title)

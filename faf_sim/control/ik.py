@@ -25,7 +25,7 @@ class IKConfig:
     position_cost: float = 1.0  # frame task, per metre of error
     orientation_cost: float = 0.5  # frame task, per radian of error
     posture_cost: float = 1e-3  # pull of the arm towards the ready posture
-    base_damping: float = 0.3  # velocity cost of base x/y/yaw (arm joints: arm_damping)
+    base_damping: float = 2.0  # velocity cost of base x/y/yaw (arm joints: arm_damping)
     arm_damping: float = 0.02
     lm_damping: float = 1e-3  # Levenberg-Marquardt damping of the frame task
     solver: str = "daqp"

@@ -23,8 +23,10 @@ def wilson_interval(successes: int, episodes: int, z: float = Z_95) -> tuple[flo
     z2_n = z * z / episodes
     centre = (p + z2_n / 2) / (1 + z2_n)
     half = z / (1 + z2_n) * math.sqrt(p * (1 - p) / episodes + z2_n / (4 * episodes))
-    # Clamp rounding (e.g. 1.0000000000000002 at n/n).
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # The bounds are exactly 0 at 0/n and 1 at n/n; the formula gives them up to rounding.
+    lo = 0.0 if successes == 0 else max(0.0, centre - half)
+    hi = 1.0 if successes == episodes else min(1.0, centre + half)
+    return lo, hi
 
 
 def task_summary(successes: int, episodes: int) -> dict[str, Any]:

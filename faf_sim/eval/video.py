@@ -35,7 +35,9 @@ class Mp4Writer:
     def append(self, frame: np.ndarray) -> None:
         frame = np.asarray(frame)
         if frame.ndim != 3 or frame.shape[2] != 3 or frame.dtype != np.uint8:
-            raise ValueError(f"frame has shape {frame.shape} {frame.dtype}, expected (H, W, 3) uint8")
+            raise ValueError(
+                f"frame has shape {frame.shape} {frame.dtype}, expected (H, W, 3) uint8"
+            )
         self._writer.append_data(frame)
         self.frames += 1
 

@@ -92,6 +92,8 @@ PROPS: dict[str, PropSpec] = {
         _spec("snack_box", True, "snack box 5 x 11 x 16 cm", 0.15),
         _spec("bottle", True, "water bottle 6.6 x 21 cm", 0.285),
         _spec("sponge", True, "kitchen sponge 10 x 6.5 x 3 cm", 0.02),
+        _spec("stool", False, "low side table, 0.4 x 0.4 m top at 0.4 m, 4 legs", 5.0,
+              sites=("stool_surface",)),
     )
 }
 

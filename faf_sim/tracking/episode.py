@@ -1,0 +1,202 @@
+"""One scripted-expert episode with its exact ground truth: frames, states, tracks, EE mask, G.
+
+The recorder renders the frames itself after `mj_forward`, so that each frame shows exactly the
+state stored beside it (after `mj_step` MuJoCo's positions are one substep behind `qpos`), and
+replaying `states` through `env.set_state` reproduces the frames bit for bit. `mj_forward`
+changes no part of the integration state, so the trajectory is the same as without it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from faf_sim.registry import make_expert
+from faf_sim.robot import constants as C
+from faf_sim.tracking.grid import pixel_of, query_grid
+from faf_sim.tracking.tracker import PointTracker, TrackConfig
+from faf_sim.tracking.views import CameraViews, geom_mask
+
+STATE_OBS_KEYS = ("qpos", "qvel", "ee_pose", "gripper")
+
+
+@dataclass(frozen=True)
+class RecordConfig:
+    """What an episode records.
+
+    image_size: side of every stored image [px] (the paper: 256).
+    cameras: cameras stored as `obs/<camera>_rgb`; head_fixed (the flow camera) is always first.
+    track: the point grid and visibility test.
+    post_success_steps: control steps recorded after the first success step.
+    hold_steps: control steps the last action is held once the expert is done, waiting for
+        success (e.g. an object settling); the episode fails if none comes.
+    """
+
+    image_size: int = 128
+    cameras: tuple[str, ...] = (C.FIXED_CAMERA, C.HAND_CAMERA)
+    track: TrackConfig = field(default_factory=TrackConfig)
+    post_success_steps: int = 0
+    hold_steps: int = 10
+
+    def __post_init__(self):
+        if not self.cameras or self.cameras[0] != C.FIXED_CAMERA:
+            raise ValueError(f"cameras must start with {C.FIXED_CAMERA!r}, got {self.cameras}")
+        for camera in self.cameras:
+            if camera not in C.CAMERAS:
+                raise ValueError(f"camera {camera!r} not in {C.CAMERAS}")
+
+
+@dataclass
+class Episode:
+    """The arrays and attributes of one demo (the `data/demo_K` group of the HDF5 layout)."""
+
+    seed: int
+    success: bool
+    success_step: int  # index into frames of the first success; -1 when none
+    num_samples: int  # T actions, T + 1 frames
+    instruction: str
+    arrays: dict[str, np.ndarray]  # HDF5 paths relative to the demo group -> data
+    failure: str = ""  # why an unsuccessful episode failed
+
+    @property
+    def goal_rgb(self) -> np.ndarray:
+        return self.arrays["goal_rgb"]
+
+
+def state_obs(env) -> dict[str, np.ndarray]:
+    """The state part of a FafEnv observation, from its public accessors."""
+    return {
+        "qpos": env.robot.qpos(env.data),
+        "qvel": env.robot.qvel(env.data),
+        "ee_pose": env.ee_pose(),
+        "gripper": np.array([env.gripper_state()]),
+    }
+
+
+class EpisodeRecorder:
+    """Frames, states, observations and tracks of one episode of `env` (a FafEnv)."""
+
+    def __init__(self, env, config: RecordConfig):
+        self.env = env
+        self.config = config
+        self.views = CameraViews(env.model, config.image_size)
+        self.frames: dict[str, list[np.ndarray]] = {}
+        self.tracker: PointTracker | None = None
+
+    def start(self) -> None:
+        """Attach the grid on the current frame (frame 0) and record it."""
+        env, cfg = self.env, self.config
+        mujoco.mj_forward(env.model, env.data)
+        R = cfg.image_size
+        K = env.camera_intrinsics(C.FIXED_CAMERA, R)
+        T_wc = env.camera_pose(C.FIXED_CAMERA)
+        _, depth = self.views.rgb_depth(env.data, C.FIXED_CAMERA)
+        obj_id, obj_type = self.views.objects(env.data, C.FIXED_CAMERA)
+        query = query_grid(R, cfg.track.grid_size, cfg.track.margin_fraction)
+        self.tracker = PointTracker.attach(
+            env.model, env.data, query, depth, obj_id, obj_type, K, T_wc, cfg.track
+        )
+        self.ee_mask = geom_mask(obj_id, obj_type, env.robot.ee_geom_ids)
+        row, col = pixel_of(query, R)
+        self.point_is_ee = self.ee_mask[row, col].astype(bool)
+        self.frames = {"states": [], "actions": [], "tracks": [], "visible": []}
+        self._record()
+
+    def step(self, action: np.ndarray) -> None:
+        """Record the frame after `env.step(action)`."""
+        mujoco.mj_forward(self.env.model, self.env.data)
+        self.frames["actions"].append(np.asarray(action, dtype=np.float32))
+        self._record()
+
+    def _record(self) -> None:
+        env, views = self.env, self.views
+        f = self.frames
+        f["states"].append(env.get_state())
+        for key, value in state_obs(env).items():
+            f.setdefault(key, []).append(value)
+        rgb, depth = views.rgb_depth(env.data, C.FIXED_CAMERA)
+        f.setdefault(f"{C.FIXED_CAMERA}_rgb", []).append(rgb)
+        for camera in self.config.cameras[1:]:
+            f.setdefault(f"{camera}_rgb", []).append(views.rgb(env.data, camera))
+        uv, visible = self.tracker.track(env.data, depth)
+        f["tracks"].append(uv)
+        f["visible"].append(visible)
+
+    def arrays(self, success_step: int) -> dict[str, np.ndarray]:
+        """The demo's datasets, paths relative to `data/demo_K`."""
+        f, tr = self.frames, self.tracker
+        head = np.stack(f[f"{C.FIXED_CAMERA}_rgb"])
+        out = {
+            "actions": np.stack(f["actions"]).reshape(-1, 8).astype(np.float32),
+            "states": np.stack(f["states"]).astype(np.float64),
+            "ee_mask": self.ee_mask,
+            "goal_rgb": head[success_step].copy(),
+            "flow/tracks": np.stack(f["tracks"]).astype(np.float32),
+            "flow/visible": np.stack(f["visible"]).astype(bool),
+            "flow/query_uv": tr.query_uv,
+            "flow/point_body": tr.body.astype(np.int32),
+            "flow/point_is_ee": self.point_is_ee,
+            "flow/point_kind": tr.kind,
+            "flow/point_flex_vertex": tr.flex_vertex,
+            "flow/point_local": tr.local,
+            "flow/K": tr.K,
+            "flow/T_world_cam": tr.T_world_cam,
+        }
+        for key in STATE_OBS_KEYS:
+            out[f"obs/{key}"] = np.stack(f[key])
+        for camera in self.config.cameras:
+            out[f"obs/{camera}_rgb"] = np.stack(f[f"{camera}_rgb"])
+        return out
+
+    def close(self) -> None:
+        self.views.close()
+
+
+def record_expert_episode(
+    env,
+    seed: int,
+    config: RecordConfig = RecordConfig(),
+    max_steps: int = 200,
+    options: dict[str, Any] | None = None,
+    reset: bool = True,
+) -> Episode:
+    """Reset `env` (a FafEnv, unwrapped) with `seed`, run its expert and record the episode.
+
+    With `reset=False` the episode starts from the env's current state (the expert is still
+    drawn from `seed`). Successful when the task's success check passes within `max_steps`.
+    """
+    if reset:
+        obs, info = env.reset(seed=seed, options=options)
+    else:
+        obs, info = state_obs(env), {"instruction": env.instruction()}
+    instruction = str(info.get("instruction", env.instruction()))
+    recorder = EpisodeRecorder(env, config)
+    try:
+        if info.get("success"):
+            return Episode(seed, False, -1, 0, instruction, {}, "already successful at reset")
+        expert = make_expert(env, seed)
+        recorder.start()
+        success_step, held, action = -1, 0, None
+        for t in range(1, max_steps + 1):
+            if expert.done:
+                held += 1
+                if held > config.hold_steps or action is None:
+                    break
+            else:
+                action = np.asarray(expert.act(obs), dtype=np.float32)
+            obs, _, _, _, info = env.step(action)
+            recorder.step(action)
+            if success_step < 0 and info.get("success"):
+                success_step = t
+            if success_step >= 0 and t - success_step >= config.post_success_steps:
+                break
+        steps = len(recorder.frames["actions"])
+        if success_step < 0:
+            why = "expert done without success" if expert.done else f"no success in {max_steps} steps"
+            return Episode(seed, False, -1, steps, instruction, {}, why)
+        return Episode(seed, True, success_step, steps, instruction, recorder.arrays(success_step))
+    finally:
+        recorder.close()

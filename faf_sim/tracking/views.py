@@ -1,0 +1,60 @@
+"""The renders that tracking needs from one camera: RGB, depth and per-pixel object ids.
+
+`CameraRenderer.segmentation` keeps geoms only; tracking also needs flex pixels (cloth), so it
+reads MuJoCo's segmentation render (object id and type per pixel) itself. One scene update
+serves the RGB and depth renders of a frame.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+OBJ_GEOM = int(mujoco.mjtObj.mjOBJ_GEOM)
+OBJ_FLEX = int(mujoco.mjtObj.mjOBJ_FLEX)
+
+
+class CameraViews:
+    """Renders of a model's cameras at image_px x image_px (square images)."""
+
+    def __init__(self, model: mujoco.MjModel, image_px: int):
+        vis = model.vis.global_
+        vis.offwidth = max(vis.offwidth, image_px)
+        vis.offheight = max(vis.offheight, image_px)
+        self.image_px = int(image_px)
+        self._renderer = mujoco.Renderer(model, height=image_px, width=image_px)
+
+    def rgb(self, data: mujoco.MjData, camera: str) -> np.ndarray:
+        """(R, R, 3) uint8."""
+        self._renderer.update_scene(data, camera)
+        return self._renderer.render()
+
+    def rgb_depth(self, data: mujoco.MjData, camera: str) -> tuple[np.ndarray, np.ndarray]:
+        """(R, R, 3) uint8 and (R, R) float32 depth along the optical axis [m] of one scene."""
+        self._renderer.update_scene(data, camera)
+        rgb = self._renderer.render()
+        self._renderer.enable_depth_rendering()
+        try:
+            depth = self._renderer.render().astype(np.float32)
+        finally:
+            self._renderer.disable_depth_rendering()
+        return rgb, depth
+
+    def objects(self, data: mujoco.MjData, camera: str) -> tuple[np.ndarray, np.ndarray]:
+        """(R, R) int32 object id and (R, R) int32 mjtObj type per pixel (-1, -1 where none)."""
+        self._renderer.enable_segmentation_rendering()
+        try:
+            self._renderer.update_scene(data, camera)
+            seg = self._renderer.render()
+        finally:
+            self._renderer.disable_segmentation_rendering()
+        return seg[..., 0].astype(np.int32), seg[..., 1].astype(np.int32)
+
+    def close(self) -> None:
+        self._renderer.close()
+
+
+def geom_mask(obj_id: np.ndarray, obj_type: np.ndarray, geom_ids: np.ndarray) -> np.ndarray:
+    """(R, R) uint8: 1 on pixels showing one of `geom_ids`, else 0."""
+    on_geom = (obj_type == OBJ_GEOM) & np.isin(obj_id, np.asarray(geom_ids, dtype=np.int64))
+    return on_geom.astype(np.uint8)

@@ -1,0 +1,324 @@
+"""Shared layout, physical checks and scripted expert of the pick-and-place tasks."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from faf_sim.control.motion import Segment, SegmentPlayer, min_jerk, slerp
+from faf_sim.control.rotations import top_down_grasp_quat
+from faf_sim.envs.expert import SegmentExpert
+from faf_sim.robot import constants as C
+from faf_sim.scene.props import attach_prop
+
+# The table stands in front of the robot (which starts at the origin facing +x); the
+# destination (bin, box, stool) stands on the floor to the robot's front-right, so that the
+# robot grasps facing the table and turns its base clockwise to place. Both lie in the view of
+# the head camera, panned to the right and tilted down (the fixed flow camera must see both).
+TABLE = "table"
+TABLE_POS_M = (1.02, 0.15, 0.0)
+TABLE_TOP_Z_M = 0.75
+OBJECT_X_RANGE_M = (0.5, 0.6)  # where objects stand on the table [m]
+OBJECT_Y_RANGE_M = (-0.2, 0.02)
+DEST_XY_M = (0.28, -0.6)  # nominal destination centre on the floor [m]
+DEST_JITTER_M = 0.03
+HEAD_PAN_RAD = -0.6
+HEAD_TILT_RAD = -1.05
+# Robot start: arm raised over the table edge, hand turned down, visible to the head camera.
+START_ARM_QPOS = {
+    "arm_lift_joint": 0.45,
+    "arm_flex_joint": -0.8,
+    "arm_roll_joint": -0.8,
+    "wrist_flex_joint": -2.1,
+}
+START_XY_JITTER_M = 0.03
+START_YAW_JITTER_RAD = 0.05
+
+FINGER_GEOMS = ("hand_l_pad", "hand_r_pad", "hand_l_distal_body", "hand_r_distal_body",
+                "hand_l_proximal_body", "hand_r_proximal_body")
+AT_REST_LIN_M_S = 0.03
+AT_REST_ANG_RAD_S = 0.5
+CARRY_Z_M = TABLE_TOP_Z_M + 0.22  # grasp-site height while turning [m]
+
+
+# ----------------------------------------------------------------------------- scene helpers
+def attach_table(spec: mujoco.MjSpec) -> None:
+    attach_prop(spec, TABLE, TABLE_POS_M)
+
+
+def yaw_quat(yaw_rad: float) -> np.ndarray:
+    return np.array([np.cos(yaw_rad / 2), 0.0, 0.0, np.sin(yaw_rad / 2)])
+
+
+def sample_separated_xy(
+    rng: np.random.Generator,
+    n: int,
+    x_range_m: Sequence[float],
+    y_range_m: Sequence[float],
+    min_sep_m: float,
+    max_tries: int = 1000,
+) -> np.ndarray:
+    """(n, 2) points in the rectangle, pairwise at least `min_sep_m` apart (rejection)."""
+    points: list[np.ndarray] = []
+    for _ in range(max_tries):
+        p = np.array([rng.uniform(*x_range_m), rng.uniform(*y_range_m)])
+        if all(np.linalg.norm(p - q) >= min_sep_m for q in points):
+            points.append(p)
+            if len(points) == n:
+                return np.array(points)
+    raise RuntimeError(
+        f"could not place {n} objects {min_sep_m} m apart in {x_range_m} x {y_range_m}"
+    )
+
+
+def start_robot(env, rng: np.random.Generator) -> None:
+    """The robot's randomized start: near the origin facing the table, arm over its edge."""
+    env.set_robot_qpos(
+        {
+            "base_x": rng.uniform(-START_XY_JITTER_M, START_XY_JITTER_M),
+            "base_y": rng.uniform(-START_XY_JITTER_M, START_XY_JITTER_M),
+            "base_yaw": rng.uniform(-START_YAW_JITTER_RAD, START_YAW_JITTER_RAD),
+            **START_ARM_QPOS,
+        }
+    )
+
+
+class FreeBody:
+    """A prop with a free joint: its pose, velocity, geoms and contacts, ids resolved once."""
+
+    def __init__(self, model: mujoco.MjModel, body: str, joint: str):
+        self.body_id = model.body(body).id
+        jid = model.joint(joint).id
+        self.qpos_adr = int(model.jnt_qposadr[jid])
+        self.dof_adr = int(model.jnt_dofadr[jid])
+        self.geom_ids = frozenset(
+            g
+            for g in range(model.ngeom)
+            if model.geom_bodyid[g] == self.body_id
+            and model.geom_contype[g] | model.geom_conaffinity[g]
+        )
+
+    def set_pose(self, data: mujoco.MjData, pos: Sequence[float], quat: Sequence[float]) -> None:
+        data.qpos[self.qpos_adr : self.qpos_adr + 3] = pos
+        data.qpos[self.qpos_adr + 3 : self.qpos_adr + 7] = quat
+        data.qvel[self.dof_adr : self.dof_adr + 6] = 0.0
+
+    def pos(self, data: mujoco.MjData) -> np.ndarray:
+        """Frame origin (the bottom centre of the prop) in the world [m]."""
+        return data.xpos[self.body_id].copy()
+
+    def com(self, data: mujoco.MjData) -> np.ndarray:
+        return data.xipos[self.body_id].copy()
+
+    def yaw(self, data: mujoco.MjData) -> float:
+        mat = data.xmat[self.body_id].reshape(3, 3)
+        return float(np.arctan2(mat[1, 0], mat[0, 0]))
+
+    def up_z(self, data: mujoco.MjData) -> float:
+        """z component of the body's z axis (1 upright, 0 on its side)."""
+        return float(data.xmat[self.body_id].reshape(3, 3)[2, 2])
+
+    def at_rest(self, data: mujoco.MjData) -> bool:
+        vel = data.qvel[self.dof_adr : self.dof_adr + 6]
+        lin, ang = np.linalg.norm(vel[:3]), np.linalg.norm(vel[3:])
+        return bool(lin < AT_REST_LIN_M_S and ang < AT_REST_ANG_RAD_S)
+
+    def touches(self, model: mujoco.MjModel, data: mujoco.MjData, geom_ids: frozenset[int]) -> bool:
+        for i in range(data.ncon):
+            c = data.contact[i]
+            if (c.geom1 in self.geom_ids and c.geom2 in geom_ids) or (
+                c.geom2 in self.geom_ids and c.geom1 in geom_ids
+            ):
+                return True
+        return False
+
+
+def finger_geom_ids(model: mujoco.MjModel) -> frozenset[int]:
+    return frozenset(model.geom(name).id for name in FINGER_GEOMS)
+
+
+def in_box_site(
+    model: mujoco.MjModel, data: mujoco.MjData, site_id: int, point: np.ndarray
+) -> bool:
+    """Whether a world point lies inside a box site (its half-sizes in its own frame)."""
+    local = data.site_xmat[site_id].reshape(3, 3).T @ (np.asarray(point) - data.site_xpos[site_id])
+    return bool(np.all(np.abs(local) <= model.site_size[site_id]))
+
+
+# ----------------------------------------------------------------------------- the expert
+@dataclass
+class ArcSegment(Segment):
+    """A move along an arc about a vertical axis through `pivot` (world xy, or a function
+    giving it when the segment starts): radius, angle and height interpolate together, and the
+    hand yaw turns with the angle, so that the whole-body IK turns the base about its centre."""
+
+    pivot: np.ndarray | Callable[[], np.ndarray] | None = None
+
+
+class ArcPlayer(SegmentPlayer):
+    """SegmentPlayer that also plays ArcSegments."""
+
+    def _start(self, seg: Segment) -> None:
+        super()._start(seg)
+        self._pivot = None
+        if isinstance(seg, ArcSegment) and seg.pivot is not None:
+            self._pivot = np.asarray(seg.pivot() if callable(seg.pivot) else seg.pivot, dtype=float)
+            a0 = self._from_pose[:2] - self._pivot
+            a1 = self._to_pose[:2] - self._pivot
+            self._polar0 = np.array([np.hypot(*a0), np.arctan2(a0[1], a0[0])])
+            self._polar1 = np.array([np.hypot(*a1), np.arctan2(a1[1], a1[0])])
+            turn = (self._polar1[1] - self._polar0[1] + np.pi) % (2 * np.pi) - np.pi
+            self._polar1[1] = self._polar0[1] + turn
+
+    def next_action(self) -> np.ndarray:
+        if self._active is None and self._queue:
+            self._start(self._queue.pop(0))
+        if self._active is None or self._pivot is None:
+            return super().next_action()
+        seg = self._active
+        self._t += self.control_dt
+        s = min_jerk(self._t / max(seg.duration_s, 1e-9))
+        radius, angle = self._polar0 + s * (self._polar1 - self._polar0)
+        z = self._from_pose[2] + s * (self._to_pose[2] - self._from_pose[2])
+        pos = [self._pivot[0] + radius * np.cos(angle), self._pivot[1] + radius * np.sin(angle), z]
+        self._pose = np.concatenate([pos, slerp(self._from_pose[3:], self._to_pose[3:], s)])
+        if seg.gripper is not None:
+            self._gripper = self._from_gripper + s * (seg.gripper - self._from_gripper)
+        if self._t >= seg.duration_s - 1e-9:
+            self._active = None
+        return np.concatenate([self._pose, [self._gripper]])
+
+
+class PickPlaceExpert(SegmentExpert):
+    """SegmentExpert whose player also plays ArcSegments (turns of the base)."""
+
+    def __init__(self, env, segments: Sequence[Segment] = ()):
+        self.env = env
+        self.player = ArcPlayer(env.ee_pose(), env.gripper_state(), env.control_dt)
+        self.player.extend(segments)
+
+
+def nearest_grasp_yaw(yaw_rad: float, reference_rad: float) -> float:
+    """The grasp yaw equivalent to `yaw_rad` (the hand is symmetric under a half turn) that is
+    closest to `reference_rad`."""
+    return reference_rad + (yaw_rad - reference_rad + np.pi / 2) % np.pi - np.pi / 2
+
+
+def hand_yaw(env) -> float:
+    """Yaw of the grasp site's x axis in the world [rad]."""
+    mat = env.data.site_xmat[env.robot.grasp_site_id].reshape(3, 3)
+    return float(np.arctan2(mat[1, 0], mat[0, 0]))
+
+
+def base_xy(env) -> np.ndarray:
+    adr = env.robot.qpos_adr
+    return env.data.qpos[[adr[C.JOINTS.index("base_x")], adr[C.JOINTS.index("base_y")]]].copy()
+
+
+def base_yaw(env) -> float:
+    return float(env.data.qpos[env.robot.qpos_adr[C.JOINTS.index("base_yaw")]])
+
+
+@dataclass(frozen=True)
+class PickPlaceSpec:
+    """What the expert picks and where it puts it.
+
+    grasp_point: world point the grasp site closes on, read when the approach starts [m].
+    grasp_yaw: world yaw of the hand's x axis for the grasp (fingers close across it) [rad].
+    place_point: world point where the grasp site opens, read when the turn starts [m].
+    place_clearance_m: height of the hover point above `place_point` before the last descent.
+    """
+
+    grasp_point: Callable[[], np.ndarray]
+    grasp_yaw: Callable[[], float]
+    place_point: Callable[[], np.ndarray]
+    place_clearance_m: float = 0.08
+
+
+def pick_place_segments(
+    env, rng: np.random.Generator, spec: PickPlaceSpec
+) -> tuple[list[Segment], dict]:
+    """The teleoperator-like pick, turn and place, with per-episode variation from `rng`:
+    speed x0.8-1.2, pre-grasp height 9-14 cm, short pauses, release point jitter of +-1 cm."""
+    speed = rng.uniform(0.8, 1.2)
+    pregrasp_m = rng.uniform(0.09, 0.14)
+    pause = lambda: rng.uniform(0.0, 0.4)  # noqa: E731
+    jitter = rng.uniform(-0.01, 0.01, size=2)
+    plan: dict[str, np.ndarray | float] = {}
+
+    def grasp_quat() -> np.ndarray:
+        yaw = nearest_grasp_yaw(spec.grasp_yaw(), base_yaw(env))
+        plan["grasp_yaw"] = yaw
+        return top_down_grasp_quat(yaw)
+
+    def above_object() -> np.ndarray:
+        point = spec.grasp_point()
+        plan["grasp_point"] = point
+        return np.concatenate([point + [0, 0, pregrasp_m], grasp_quat()])
+
+    def at_object() -> np.ndarray:
+        point = spec.grasp_point()
+        return np.concatenate([point, top_down_grasp_quat(plan["grasp_yaw"])])
+
+    def lifted() -> np.ndarray:
+        point = player_pose()[:3]
+        quat = top_down_grasp_quat(plan["grasp_yaw"])
+        return np.concatenate([[point[0], point[1], CARRY_Z_M], quat])
+
+    def pivot() -> np.ndarray:
+        return base_xy(env)
+
+    def turned() -> np.ndarray:
+        target = spec.place_point()
+        target = target + [jitter[0], jitter[1], 0.0]
+        plan["place_point"] = target
+        center = base_xy(env)
+        start = player_pose()[:2]
+        turn = np.arctan2(*(target[:2] - center)[::-1]) - np.arctan2(*(start - center)[::-1])
+        turn = (turn + np.pi) % (2 * np.pi) - np.pi
+        yaw = plan["grasp_yaw"] + turn
+        plan["place_yaw"] = yaw
+        return np.concatenate([[target[0], target[1], CARRY_Z_M], top_down_grasp_quat(yaw)])
+
+    def hover() -> np.ndarray:
+        target = plan["place_point"] + [0, 0, spec.place_clearance_m]
+        return np.concatenate([target, top_down_grasp_quat(plan["place_yaw"])])
+
+    def release() -> np.ndarray:
+        return np.concatenate([plan["place_point"], top_down_grasp_quat(plan["place_yaw"])])
+
+    def retreat() -> np.ndarray:
+        target = plan["place_point"] + [0, 0, 0.15]
+        return np.concatenate([target, top_down_grasp_quat(plan["place_yaw"])])
+
+    def player_pose() -> np.ndarray:
+        return expert_ref["expert"].player._pose
+
+    expert_ref: dict = {}
+    segments = [
+        Segment(above_object, 2.5 / speed, gripper=0.0, name="approach"),
+        Segment(None, pause(), name="pause"),
+        Segment(at_object, 1.2 / speed, name="descend"),
+        Segment(None, 0.8, gripper=1.0, name="close"),
+        Segment(None, 0.3, name="settle_grasp"),
+        Segment(lifted, 1.2 / speed, name="lift"),
+        ArcSegment(turned, 3.5 / speed, name="turn", pivot=pivot),
+        Segment(None, 0.3 + pause(), name="pause"),
+        Segment(hover, 1.5 / speed, name="lower"),
+        Segment(release, 1.0 / speed, name="place"),
+        Segment(None, 0.6, gripper=0.0, name="open"),
+        Segment(retreat, 1.2 / speed, name="retreat"),
+        Segment(None, 1.0, name="wait"),
+    ]
+    return segments, expert_ref
+
+
+def make_pick_place_expert(env, rng: np.random.Generator, spec: PickPlaceSpec) -> PickPlaceExpert:
+    segments, ref = pick_place_segments(env, rng, spec)
+    expert = PickPlaceExpert(env, segments)
+    ref["expert"] = expert
+    return expert
+

@@ -1,0 +1,122 @@
+"""Generic checks of every registered task (dm_control / Gymnasium style), found from the
+registry: a new task file in tasks/ is tested here without touching this file.
+
+Gymnasium's env checker; same seed -> same states; different seeds -> different initial
+states; every hand-made state case gives its expected success; benchmark tasks have cases
+that pass and fail, and an instruction; random actions never give NaN.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import faf_sim  # noqa: F401  (registers the tasks)
+from faf_sim import registry
+
+TASKS = registry.tasks()
+BENCHMARK = [name for name, info in TASKS.items() if info.benchmark]
+RANDOM_STEPS = 20
+
+
+@functools.cache
+def shared_env(name: str):
+    """One env per task reused across tests (and so across episodes, as `faf-sim eval` does)."""
+    return gym.make(registry.env_id(name))
+
+
+def random_states(env, seed: int, steps: int = RANDOM_STEPS) -> np.ndarray:
+    """(steps + 1, S) physics states of a random-action episode; checks every obs is finite."""
+    obs, _ = env.reset(seed=seed)
+    env.action_space.seed(seed)
+    u = env.unwrapped
+    states = [u.get_state()]
+    for step in range(steps):
+        obs, reward, terminated, truncated, _ = env.step(env.action_space.sample())
+        for key, value in obs.items():
+            assert np.all(np.isfinite(value)), f"obs[{key!r}] not finite at step {step}"
+        assert np.isfinite(reward)
+        states.append(u.get_state())
+        if terminated or truncated:
+            break
+    return np.array(states)
+
+
+@pytest.mark.parametrize("name", TASKS)
+def test_check_env(name):
+    env = gym.make(registry.env_id(name))
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+@pytest.mark.parametrize("name", TASKS)
+def test_same_seed_same_states(name):
+    used = shared_env(name)
+    random_states(used, seed=1)  # an earlier episode must leave nothing behind
+    a = random_states(used, seed=0)
+    fresh = gym.make(registry.env_id(name))
+    b = random_states(fresh, seed=0)
+    fresh.close()
+    assert a.shape == b.shape
+    differing = np.flatnonzero(~np.all(a == b, axis=1))
+    assert differing.size == 0, f"states differ from step {differing[:1]} on"
+
+
+@pytest.mark.parametrize("name", TASKS)
+def test_seeds_give_different_initial_states(name):
+    env = shared_env(name)
+    states = []
+    for seed in range(3):
+        env.reset(seed=seed)
+        states.append(env.unwrapped.get_state())
+    for i in range(3):
+        for j in range(i):
+            assert not np.allclose(states[i], states[j]), f"seeds {j} and {i} start alike"
+
+
+@pytest.mark.parametrize("name", TASKS)
+def test_random_actions_never_give_nan(name):
+    env = shared_env(name)
+    for seed in (2, 3):
+        states = random_states(env, seed=seed, steps=2 * RANDOM_STEPS)
+        assert np.all(np.isfinite(states)), f"seed {seed}: non-finite physics state"
+        assert np.all(np.isfinite(env.unwrapped.data.qacc))
+
+
+@pytest.mark.parametrize("name", TASKS)
+def test_state_cases_give_their_success(name):
+    env = shared_env(name)
+    u = env.unwrapped
+    wrong = []
+    for case in u.state_cases():
+        env.reset(seed=0)
+        case.apply(u)
+        mujoco.mj_forward(u.model, u.data)
+        got = bool(u._evaluate()["success"])
+        if got != case.success:
+            wrong.append(f"{case.name}: success={got}, expected {case.success}")
+    assert not wrong, "; ".join(wrong)
+
+
+@pytest.mark.parametrize("name", BENCHMARK)
+def test_benchmark_task_has_passing_and_failing_cases(name):
+    cases = shared_env(name).unwrapped.state_cases()
+    passing = [c.name for c in cases if c.success]
+    failing = [c.name for c in cases if not c.success]
+    assert len(passing) >= 1, f"no success case (cases: {[c.name for c in cases]})"
+    assert len(failing) >= 2, f"{len(failing)} failing case(s) {failing}, expected >= 2"
+    assert len({c.name for c in cases}) == len(cases), "case names repeat"
+
+
+@pytest.mark.parametrize("name", BENCHMARK)
+def test_benchmark_task_has_an_instruction(name):
+    env = shared_env(name)
+    for seed in range(3):
+        _, info = env.reset(seed=seed)
+        instruction = info.get("instruction")
+        assert isinstance(instruction, str) and instruction.strip(), f"seed {seed}: {instruction!r}"
