@@ -322,3 +322,36 @@ def make_pick_place_expert(env, rng: np.random.Generator, spec: PickPlaceSpec) -
     ref["expert"] = expert
     return expert
 
+
+
+# ----------------------------------------------------------------------------- objects
+@dataclass(frozen=True)
+class Graspable:
+    """How the expert grasps a prop top-down.
+
+    label: its name in the instruction ("the can").
+    grasp_height_m: height of the grasp point above the prop's bottom [m].
+    grasp_yaw_offset_rad: hand yaw relative to the prop's yaw (the fingers close across the
+        hand's x axis, i.e. along the prop's axis at offset + 90 deg).
+    radius_m: footprint radius, for spacing objects on the table [m].
+    """
+
+    label: str
+    grasp_height_m: float
+    grasp_yaw_offset_rad: float
+    radius_m: float
+
+
+GRASPABLES: dict[str, Graspable] = {
+    "can": Graspable("the can", 0.075, 0.0, 0.035),
+    "snack_box": Graspable("the snack box", 0.11, np.pi / 2, 0.06),
+    "sponge": Graspable("the sponge", 0.018, 0.0, 0.055),
+    "apple": Graspable("the apple", 0.04, 0.0, 0.04),
+    "block": Graspable("the block", 0.0225, 0.0, 0.03),
+}
+PARK_XY_M = (-2.5, 0.0)  # where props of the scene that this episode does not use wait [m]
+
+
+def park_xy(index: int) -> np.ndarray:
+    """Floor spot behind the robot, out of every camera's view, for unused props."""
+    return np.array([PARK_XY_M[0], PARK_XY_M[1] + 0.4 * index])

@@ -180,7 +180,9 @@ def test_render_rgb_array():
     frame = env.render()
     assert frame.shape == (96, 96, 3) and frame.dtype == np.uint8 and frame.std() > 5
     env.close()
-    assert gym.make(ENV_ID).render() is None  # no render_mode: nothing rendered
+    env = gym.make(ENV_ID)
+    env.reset(seed=0)
+    assert env.render() is None  # no render_mode: nothing rendered
 
 
 def test_bad_constructor_arguments_raise():

@@ -214,3 +214,17 @@ def test_video_is_written_and_readable(tmp_path):
     assert frames.shape[0] > 1 and frames.shape[-1] == 3
     assert frames.shape[0] == report["episodes"][0]["steps"] + 1  # reset frame + one per step
     assert frames.std() > 5  # not a blank image
+
+
+def test_an_episode_that_raises_counts_as_a_failure(monkeypatch):
+    from faf_sim.eval import rollout
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("task bug")
+
+    monkeypatch.setattr(rollout, "run_episode", broken)
+    runner = rollout.EpisodeRunner("random")
+    result = runner(TASK, 3)
+    runner.close()
+    assert result.success is False and result.seed == 3
+    assert "RuntimeError: task bug" in result.error

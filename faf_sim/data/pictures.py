@@ -1,7 +1,8 @@
 """Pictures of a demo: I, G and the tracks drawn over I (PNG), and the episode with its tracks.
 
 Tracks are drawn at `scale` times the stored image size; end-effector points are highlighted
-(magenta, thicker), the others coloured by their grid column; invisible positions are hollow.
+(magenta, thicker), the others coloured by index; only visible stretches of a track are
+drawn, and a point invisible at the last drawn frame is a hollow circle.
 """
 
 from __future__ import annotations
@@ -42,6 +43,8 @@ def draw_tracks(
         color = tuple(int(c) for c in colors[i])
         width = 2 if is_ee[i] else 1
         for t in range(1, T):
+            if not (visible[t - 1, i] and visible[t, i]):
+                continue  # occluded or out of the image: not drawn
             cv2.line(canvas, tuple(pts[t - 1, i]), tuple(pts[t, i]), color, width, cv2.LINE_AA)
         radius = 4 if is_ee[i] else 3
         cv2.circle(canvas, tuple(pts[T - 1, i]), radius, color, -1 if visible[T - 1, i] else 1)
