@@ -12,11 +12,15 @@ import numpy as np
 
 
 def make_fast(model: mujoco.MjModel) -> None:
-    """Turn off the costly effects (shadows, reflections, MSAA) in a compiled model."""
+    """Turn off the costly effects (shadows, reflections, MSAA, fine tessellation) in a compiled model."""
     model.light_castshadow[:] = 0
     model.mat_reflectance[:] = 0.0
     model.vis.quality.shadowsize = 0
     model.vis.quality.offsamples = 0
+    # Coarser tessellation of cylinders, capsules and spheres: invisible at 128-256 px and ~15%
+    # less CPU time a frame with llvmpipe (measured 7.5 -> 6.3 ms at 128 px).
+    model.vis.quality.numslices = 16
+    model.vis.quality.numstacks = 8
 
 
 class CameraRenderer:
