@@ -3,7 +3,8 @@
 A warm-up task that exercises the whole stack (robot, whole-body IK, cameras, success check)
 before the household tasks; not one of the paper's 13.
 
-Randomized: the target position (x 0.45-0.85 m, y +-0.3 m, 0.1-0.3 m above the 0.72 m table),
+Randomized: the target position (x 0.45-0.8 m, y +-0.3 m, 0.08-0.2 m above the 0.72 m table:
+a top-down hand cannot reach higher than ~0.93 m, the wrist flex limit stops it),
 its yaw (+-60 deg about a top-down grasp), the robot's start (x, y +-5 cm, yaw +-10 deg).
 Success: the grasp site within 2 cm and 10 deg of the target (the site's physical pose).
 """
@@ -60,9 +61,9 @@ class ReachTargetEnv(FafEnv):
         self.target_pose = np.concatenate(
             [
                 [
-                    rng.uniform(0.45, 0.85),
+                    rng.uniform(0.45, 0.8),
                     rng.uniform(-0.3, 0.3),
-                    TABLE_TOP_Z_M + rng.uniform(0.1, 0.3),
+                    TABLE_TOP_Z_M + rng.uniform(0.08, 0.2),
                 ],
                 top_down_grasp_quat(rng.uniform(-np.pi / 3, np.pi / 3)),
             ]
@@ -93,6 +94,6 @@ class ReachTargetEnv(FafEnv):
             self,
             [
                 Segment(self.target_pose.copy(), duration, gripper=0.0, name="reach"),
-                Segment(None, 0.5, name="hold"),
+                Segment(None, 1.5, name="hold"),  # wait for the base and arm to settle
             ],
         )
