@@ -118,7 +118,8 @@ def load_config(path: str | Path) -> FlowGenConfig:
 
 def preset(name: str) -> FlowGenConfig:
     """`cpu`: 64 px, small DiT, trains on 13 x 30 demos within an hour on 2 cores.
-    `paper`: 256 px, DiT 1024 x 24 (~480M parameters with the encoders), paper Table 5."""
+    `paper`: 256 px, DiT 1024 x 24 (~480M parameters with the encoders), paper Table 5.
+    `tiny`: 32 px, DiT 64 x 2, for tests."""
     if name == "cpu":
         return FlowGenConfig(preset="cpu")
     if name == "paper":
@@ -137,7 +138,13 @@ def preset(name: str) -> FlowGenConfig:
                 ckpt_every=2_000,
             ),
         )
-    raise ValueError(f"unknown preset {name!r}; expected 'cpu' or 'paper'")
+    if name == "tiny":  # for tests and smoke runs: seconds per hundred steps
+        return FlowGenConfig(
+            preset="tiny",
+            model=ModelConfig(image_size=32, hidden=64, depth=2, heads=2),
+            train=TrainConfig(steps=100, batch_size=8, lr=1e-3, warmup_steps=10, ema_decay=0.99),
+        )
+    raise ValueError(f"unknown preset {name!r}; expected 'cpu', 'paper' or 'tiny'")
 
 
 def with_method(cfg: FlowGenConfig, method: str, **flow_overrides) -> FlowGenConfig:

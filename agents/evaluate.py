@@ -82,9 +82,7 @@ class _DemoCache:
     def get(self, cfg: FlowGenConfig, split: str) -> FlowDemos:
         key = (cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks, split)
         if key not in self._cache:
-            self._cache[key] = load_demos(
-                self.data_dir, split, *key[:3], max_demos=self.max_demos
-            )
+            self._cache[key] = load_demos(self.data_dir, split, *key[:3], max_demos=self.max_demos)
         return self._cache[key]
 
 

@@ -19,14 +19,14 @@ from faf_sim.scene.props import attach_prop
 # robot grasps facing the table and turns its base clockwise to place. Both lie in the view of
 # the head camera, panned to the right and tilted down (the fixed flow camera must see both).
 TABLE = "table"
-TABLE_POS_M = (1.02, 0.15, 0.0)
+TABLE_POS_M = (1.02, 0.1, 0.0)
 TABLE_TOP_Z_M = 0.75
-OBJECT_X_RANGE_M = (0.5, 0.6)  # where objects stand on the table [m]
-OBJECT_Y_RANGE_M = (-0.2, 0.02)
-DEST_XY_M = (0.28, -0.6)  # nominal destination centre on the floor [m]
+OBJECT_X_RANGE_M = (0.48, 0.64)  # where objects stand on the table [m]
+OBJECT_Y_RANGE_M = (-0.26, -0.02)
+DEST_XY_M = (0.33, -0.58)  # nominal destination centre on the floor [m]
 DEST_JITTER_M = 0.03
-HEAD_PAN_RAD = -0.6
-HEAD_TILT_RAD = -1.05
+HEAD_PAN_RAD = -0.5
+HEAD_TILT_RAD = -0.95
 # Robot start: arm raised over the table edge, hand turned down, visible to the head camera.
 START_ARM_QPOS = {
     "arm_lift_joint": 0.45,
@@ -55,23 +55,26 @@ def yaw_quat(yaw_rad: float) -> np.ndarray:
 
 def sample_separated_xy(
     rng: np.random.Generator,
-    n: int,
+    radii_m: Sequence[float],
     x_range_m: Sequence[float],
     y_range_m: Sequence[float],
-    min_sep_m: float,
-    max_tries: int = 1000,
+    gap_m: float = 0.01,
+    max_tries: int = 200,
 ) -> np.ndarray:
-    """(n, 2) points in the rectangle, pairwise at least `min_sep_m` apart (rejection)."""
-    points: list[np.ndarray] = []
-    for _ in range(max_tries):
-        p = np.array([rng.uniform(*x_range_m), rng.uniform(*y_range_m)])
-        if all(np.linalg.norm(p - q) >= min_sep_m for q in points):
-            points.append(p)
-            if len(points) == n:
-                return np.array(points)
-    raise RuntimeError(
-        f"could not place {n} objects {min_sep_m} m apart in {x_range_m} x {y_range_m}"
-    )
+    """(n, 2) footprint centres in the rectangle, footprints (radii) at least `gap_m` apart."""
+    for _ in range(max_tries):  # whole layouts, so that a crowded first pick cannot dead-end
+        points: list[np.ndarray] = []
+        for r in radii_m:
+            for _ in range(50):
+                p = np.array([rng.uniform(*x_range_m), rng.uniform(*y_range_m)])
+                if all(np.linalg.norm(p - q) >= r + rq + gap_m for q, rq in zip(points, radii_m)):
+                    points.append(p)
+                    break
+            else:
+                break
+        if len(points) == len(radii_m):
+            return np.array(points)
+    raise RuntimeError(f"could not place footprints {list(radii_m)} in {x_range_m} x {y_range_m}")
 
 
 def start_robot(env, rng: np.random.Generator) -> None:
@@ -230,23 +233,31 @@ class PickPlaceSpec:
     grasp_yaw: world yaw of the hand's x axis for the grasp (fingers close across it) [rad].
     place_point: world point where the grasp site opens, read when the turn starts [m].
     place_clearance_m: height of the hover point above `place_point` before the last descent.
+    place_yaw: given the hand yaw at the end of the turn, the hand yaw to place with (e.g. to
+        align a held block with the stack); None keeps the turned yaw.
+    held_xy: the held object's reference point (world xy), read before the last two moves:
+        the hand is shifted so that this point, not the grasp site, ends over `place_point`.
+    place_jitter_m: per-episode horizontal variation of the release point, +- [m].
     """
 
     grasp_point: Callable[[], np.ndarray]
     grasp_yaw: Callable[[], float]
     place_point: Callable[[], np.ndarray]
     place_clearance_m: float = 0.08
+    place_yaw: Callable[[float], float] | None = None
+    held_xy: Callable[[], np.ndarray] | None = None
+    place_jitter_m: float = 0.01
 
 
 def pick_place_segments(
     env, rng: np.random.Generator, spec: PickPlaceSpec
 ) -> tuple[list[Segment], dict]:
     """The teleoperator-like pick, turn and place, with per-episode variation from `rng`:
-    speed x0.8-1.2, pre-grasp height 9-14 cm, short pauses, release point jitter of +-1 cm."""
+    speed x0.8-1.2, pre-grasp height 9-14 cm, short pauses, release point jitter."""
     speed = rng.uniform(0.8, 1.2)
     pregrasp_m = rng.uniform(0.09, 0.14)
     pause = lambda: rng.uniform(0.0, 0.4)  # noqa: E731
-    jitter = rng.uniform(-0.01, 0.01, size=2)
+    jitter = rng.uniform(-spec.place_jitter_m, spec.place_jitter_m, size=2)
     plan: dict[str, np.ndarray | float] = {}
 
     def grasp_quat() -> np.ndarray:
@@ -280,15 +291,25 @@ def pick_place_segments(
         turn = np.arctan2(*(target[:2] - center)[::-1]) - np.arctan2(*(start - center)[::-1])
         turn = (turn + np.pi) % (2 * np.pi) - np.pi
         yaw = plan["grasp_yaw"] + turn
+        if spec.place_yaw is not None:
+            yaw = spec.place_yaw(yaw)
         plan["place_yaw"] = yaw
         return np.concatenate([[target[0], target[1], CARRY_Z_M], top_down_grasp_quat(yaw)])
 
+    def held_offset() -> np.ndarray:
+        """Grasp site minus the held object's reference point, horizontally [m]."""
+        if spec.held_xy is None:
+            return np.zeros(3)
+        site = env.data.site_xpos[env.robot.grasp_site_id]
+        return np.array([*(site[:2] - spec.held_xy()), 0.0])
+
     def hover() -> np.ndarray:
-        target = plan["place_point"] + [0, 0, spec.place_clearance_m]
+        target = plan["place_point"] + [0, 0, spec.place_clearance_m] + held_offset()
         return np.concatenate([target, top_down_grasp_quat(plan["place_yaw"])])
 
     def release() -> np.ndarray:
-        return np.concatenate([plan["place_point"], top_down_grasp_quat(plan["place_yaw"])])
+        target = plan["place_point"] + held_offset()
+        return np.concatenate([target, top_down_grasp_quat(plan["place_yaw"])])
 
     def retreat() -> np.ndarray:
         target = plan["place_point"] + [0, 0, 0.15]
@@ -348,6 +369,8 @@ GRASPABLES: dict[str, Graspable] = {
     "sponge": Graspable("the sponge", 0.018, 0.0, 0.055),
     "apple": Graspable("the apple", 0.04, 0.0, 0.04),
     "block": Graspable("the block", 0.0225, 0.0, 0.03),
+    "orange": Graspable("the orange", 0.037, 0.0, 0.038),
+    "lemon": Graspable("the lemon", 0.027, 0.0, 0.038),
 }
 PARK_XY_M = (-2.5, 0.0)  # where props of the scene that this episode does not use wait [m]
 
@@ -355,3 +378,53 @@ PARK_XY_M = (-2.5, 0.0)  # where props of the scene that this episode does not u
 def park_xy(index: int) -> np.ndarray:
     """Floor spot behind the robot, out of every camera's view, for unused props."""
     return np.array([PARK_XY_M[0], PARK_XY_M[1] + 0.4 * index])
+
+
+# ----------------------------------------------------------------------------- control
+# The shared whole-body IK damps base x, y and yaw alike (0.3), so a hand displacement costs
+# ~3x less by translating the base than by turning it (a turn moves the hand r ~ 0.6 m per
+# radian): a target beside the robot makes the base slide sideways instead of turning, and the
+# paper's "rotate the mobile base" never happens. These tasks make turning the cheaper motion.
+BASE_XY_DAMPING = 1.0
+BASE_YAW_DAMPING = 0.15
+
+
+def prefer_base_rotation(env) -> None:
+    """Re-weight the base damping of `env`'s whole-body IK so that the base turns rather than
+    slides to bring a sideways target into the arm's reach."""
+    cost = np.array(env.ik.damping_task.cost, dtype=float)
+    cost[:2] = BASE_XY_DAMPING
+    cost[2] = BASE_YAW_DAMPING
+    env.ik.damping_task.set_cost(cost)
+
+
+# ----------------------------------------------------------------------------- cameras
+# The fixed flow camera sits where the head camera was at reset; once the base has turned, the
+# head has swung round and its geoms come to lie around that point, filling the whole image
+# (the real camera never sees its own head). Geom group 5 is not rendered by default.
+HEAD_GEOMS = ("head_pan_body", "head_body", "head_display", "head_rgbd_housing", "torso_body")
+HIDDEN_GEOM_GROUP = 5
+
+
+def hide_head_from_cameras(spec: mujoco.MjSpec) -> None:
+    """Move the head's geoms to a geom group that cameras do not render (they still collide)."""
+    for name in HEAD_GEOMS:
+        spec.geom(name).group = HIDDEN_GEOM_GROUP
+
+
+def scatter_on_table(
+    rng: np.random.Generator, objects: dict[str, FreeBody], names: Sequence[str], n: int, data
+) -> list[str]:
+    """Put `n` of `names` (chosen at random) on the table at random separated spots and yaws,
+    the others parked out of view; returns the chosen names, the first being the target."""
+    chosen = [names[i] for i in rng.permutation(len(names))[:n]]
+    radii = [GRASPABLES[name].radius_m for name in chosen]
+    xy = sample_separated_xy(rng, radii, OBJECT_X_RANGE_M, OBJECT_Y_RANGE_M)
+    for i, name in enumerate(names):
+        if name in chosen:
+            pos = [*xy[chosen.index(name)], TABLE_TOP_Z_M]
+            quat = yaw_quat(rng.uniform(-np.pi, np.pi))
+        else:
+            pos, quat = [*park_xy(i), 0.0], [1.0, 0.0, 0.0, 0.0]
+        objects[name].set_pose(data, pos, quat)
+    return chosen

@@ -20,12 +20,12 @@ from typing import Any
 
 import mujoco
 import numpy as np
+from faf_sim.tasks import _pick_place as pp
 
 from faf_sim.envs.base_env import FafEnv
 from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
-from faf_sim.tasks import _pick_place as pp
 
 BIN = "bin"
 BIN_INTERIOR_SITE = "bin_interior"
@@ -44,7 +44,12 @@ class BinPickingEnv(FafEnv):
     head_pan_rad = pp.HEAD_PAN_RAD
     head_tilt_rad = pp.HEAD_TILT_RAD
 
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        pp.prefer_base_rotation(self)
+
     def _build_scene(self, spec: mujoco.MjSpec) -> None:
+        pp.hide_head_from_cameras(spec)
         pp.attach_table(spec)
         self._bin_frame = attach_prop(spec, BIN, [*pp.DEST_XY_M, 0.0])
         for i, name in enumerate(OBJECTS):
@@ -65,8 +70,8 @@ class BinPickingEnv(FafEnv):
         model.body_quat[self._bin_body] = pp.yaw_quat(bin_yaw)
         chosen = [OBJECTS[i] for i in rng.permutation(len(OBJECTS))[:N_ON_TABLE]]
         self.target = chosen[0]
-        min_sep = 2 * max(pp.GRASPABLES[n].radius_m for n in chosen) + 0.04
-        xy = pp.sample_separated_xy(rng, N_ON_TABLE, pp.OBJECT_X_RANGE_M, pp.OBJECT_Y_RANGE_M, min_sep)
+        radii = [pp.GRASPABLES[n].radius_m for n in chosen]
+        xy = pp.sample_separated_xy(rng, radii, pp.OBJECT_X_RANGE_M, pp.OBJECT_Y_RANGE_M)
         for i, name in enumerate(OBJECTS):
             if name in chosen:
                 pos = [*xy[chosen.index(name)], pp.TABLE_TOP_Z_M]
@@ -96,12 +101,14 @@ class BinPickingEnv(FafEnv):
 
         def place_point() -> np.ndarray:
             center = self.data.site_xpos[self._bin_site]
-            return np.array([center[0], center[1], BIN_RIM_Z_M + RELEASE_ABOVE_RIM_M + info.grasp_height_m])
+            z = BIN_RIM_Z_M + RELEASE_ABOVE_RIM_M + info.grasp_height_m
+            return np.array([center[0], center[1], z])
 
         spec = pp.PickPlaceSpec(
             grasp_point=lambda: obj.pos(self.data) + [0.0, 0.0, info.grasp_height_m],
             grasp_yaw=lambda: obj.yaw(self.data) + info.grasp_yaw_offset_rad,
             place_point=place_point,
+            held_xy=lambda: obj.com(self.data)[:2],
         )
         return pp.make_pick_place_expert(self, rng, spec)
 
@@ -119,7 +126,9 @@ class BinPickingEnv(FafEnv):
 
         return [
             StateCase("object_resting_in_bin", True, put((0.0, 0.0), 0.02)),
-            StateCase("object_falling_into_bin", False, put((0.0, 0.0), 0.15, vel=-0.8, settle=False)),
+            StateCase(
+                "object_falling_into_bin", False, put((0.0, 0.0), 0.15, vel=-0.8, settle=False)
+            ),
             StateCase("object_on_floor_beside_bin", False, put((0.0, 0.26), 0.0)),
             StateCase("object_left_on_table", False, lambda env: None),
         ]

@@ -45,20 +45,25 @@ TARGET_CUP_BODY = TARGET_PREFIX + CUP
 SOURCE_CUP_FREE = SOURCE_PREFIX + "cup_free"
 TARGET_CUP_FREE = TARGET_PREFIX + "cup_free"
 TARGET_CUP_RIM = TARGET_PREFIX + "cup_rim"
+TARGET_CUP_RGBA = (0.95, 0.55, 0.2, 1.0)  # orange; the cup to move keeps the prop's blue
 
 # Scene layout [m]: the table turned so that its 1.2 m side faces the robot.
-TABLE_POS_M = (0.8, 0.0, 0.0)
+TABLE_POS_M = (0.76, 0.0, 0.0)
 TABLE_YAW_RAD = np.pi / 2
 TABLE_TOP_Z_M = 0.75
 CUP_HEIGHT_M = 0.08
 CUP_BOTTOM_RADIUS_M = 0.025
-CUP_BEARING_RAD = (np.deg2rad(12.0), np.deg2rad(20.0))  # each cup, on either side
-CUP_DISTANCE_M = (0.5, 0.6)
+LAYOUT_BEARING_RAD = np.deg2rad(-20.0)  # the cups' mid-bearing: right of the arm, in view
+CUP_BEARING_RAD = (np.deg2rad(10.0), np.deg2rad(18.0))  # each cup, either side of it
+CUP_DISTANCE_M = (0.46, 0.52)
+
+START_ARM_LIFT_M = (0.38, 0.42)
 
 # Success thresholds.
 NEST_AXIS_TOLERANCE_M = 0.015
 UPRIGHT_TOLERANCE_RAD = np.deg2rad(15.0)
 REST_SPEED_M_S = 0.02
+HAND_CLEAR_M = 0.15  # grasp site this far from the moved cup: the hand is out of the way
 
 # Expert: grasp-site height above the cup's bottom when holding it (pads on the top 2 cm).
 GRASP_HEIGHT_M = 0.05
@@ -68,22 +73,30 @@ GRASP_HEIGHT_M = 0.05
 class StackCupEnv(FafEnv):
     """Nest the right-hand cup inside the left-hand cup; see the module docstring."""
 
-    head_pan_rad = 0.0
-    head_tilt_rad = -0.55
+    head_pan_rad = -0.35
+    head_tilt_rad = -0.62
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._source_id = self.model.body(SOURCE_CUP_BODY).id
+        self._target_id = self.model.body(TARGET_CUP_BODY).id
+        self._rim_id = self.model.site(TARGET_CUP_RIM).id
+        self._source_dof = int(self.model.joint(SOURCE_CUP_FREE).dofadr[0])
+        self._ee_geoms = frozenset(self.robot.ee_geom_ids.tolist())
 
     def _build_scene(self, spec: mujoco.MjSpec) -> None:
         attach_prop(spec, TABLE, TABLE_POS_M, yaw_quat(TABLE_YAW_RAD))
-        top = (0.6, -0.3, TABLE_TOP_Z_M)
-        attach_prop(spec, CUP, top, prefix=SOURCE_PREFIX)
-        attach_prop(spec, CUP, (0.6, 0.3, TABLE_TOP_Z_M), prefix=TARGET_PREFIX,
-                    rgba=(0.95, 0.55, 0.2, 1.0))
+        # Placeholder poses: `_initialize_episode` places both cups.
+        attach_prop(spec, CUP, (0.5, -0.2, TABLE_TOP_Z_M), prefix=SOURCE_PREFIX)
+        attach_prop(spec, CUP, (0.5, 0.2, TABLE_TOP_Z_M), prefix=TARGET_PREFIX,
+                    rgba=TARGET_CUP_RGBA)
 
     # ------------------------------------------------------------------ episode
     def _initialize_episode(self, rng: np.random.Generator, options: dict[str, Any]) -> None:
         self.source_side = 1.0 if rng.uniform() < 0.5 else -1.0  # +1: the cup to move on the left
         for joint, side in ((SOURCE_CUP_FREE, self.source_side),
                             (TARGET_CUP_FREE, -self.source_side)):
-            angle = side * rng.uniform(*CUP_BEARING_RAD)
+            angle = LAYOUT_BEARING_RAD + side * rng.uniform(*CUP_BEARING_RAD)
             distance = rng.uniform(*CUP_DISTANCE_M)
             pos = [distance * np.cos(angle), distance * np.sin(angle), TABLE_TOP_Z_M]
             self._set_free(joint, pos, yaw_quat(rng.uniform(-np.pi, np.pi)))
@@ -91,6 +104,7 @@ class StackCupEnv(FafEnv):
             "base_x": rng.uniform(-0.03, 0.03),
             "base_y": rng.uniform(-0.03, 0.03),
             "base_yaw": rng.uniform(-np.deg2rad(5.0), np.deg2rad(5.0)),
+            "arm_lift_joint": rng.uniform(*START_ARM_LIFT_M),  # the hand starts above the cups
         })
 
     def _set_free(self, joint: str, pos, quat) -> None:
@@ -104,48 +118,44 @@ class StackCupEnv(FafEnv):
         return "Stack cup"
 
     # ------------------------------------------------------------------ success
-    def _cup_axis(self, body: str) -> np.ndarray:
-        return self.data.body(body).xmat.reshape(3, 3)[:, 2]
-
-    def _finger_contact(self, body: str) -> bool:
-        body_id = self.model.body(body).id
-        ee = set(self.robot.ee_geom_ids.tolist())
-        for i in range(self.data.ncon):
-            contact = self.data.contact[i]
-            g1, g2 = contact.geom1, contact.geom2
+    def _fingers_touch(self, body_id: int) -> bool:
+        """Any contact between an end-effector geom and a geom of body `body_id`."""
+        for contact in self.data.contact[: self.data.ncon]:
+            g1, g2 = int(contact.geom1), int(contact.geom2)
             b1, b2 = self.model.geom_bodyid[g1], self.model.geom_bodyid[g2]
-            if (b1 == body_id and g2 in ee) or (b2 == body_id and g1 in ee):
+            if (b1 == body_id and g2 in self._ee_geoms) or (b2 == body_id and g1 in self._ee_geoms):
                 return True
         return False
 
     def _evaluate(self) -> dict[str, Any]:
-        source = self.data.body(SOURCE_CUP_BODY)
-        target = self.data.body(TARGET_CUP_BODY)
-        rim_z = float(self.data.site(TARGET_CUP_RIM).xpos[2])
-        bottom_below_rim_m = rim_z - float(source.xpos[2])
-        # Horizontal distance of the source cup's bottom from the target cup's axis.
-        axis = self._cup_axis(TARGET_CUP_BODY)
-        rel = source.xpos - target.xpos
+        source_pos = self.data.xpos[self._source_id]
+        target_pos = self.data.xpos[self._target_id]
+        bottom_below_rim_m = float(self.data.site_xpos[self._rim_id][2] - source_pos[2])
+        # Distance of the moved cup's bottom centre from the target cup's axis.
+        axis = self.data.xmat[self._target_id].reshape(3, 3)[:, 2]
+        rel = source_pos - target_pos
         axis_offset_m = float(np.linalg.norm(rel - np.dot(rel, axis) * axis))
-        tilt_source = float(np.arccos(np.clip(self._cup_axis(SOURCE_CUP_BODY)[2], -1, 1)))
-        tilt_target = float(np.arccos(np.clip(axis[2], -1, 1)))
-        speed = float(np.linalg.norm(self.data.qvel[self._source_dof():self._source_dof() + 3]))
-        released = not self._finger_contact(SOURCE_CUP_BODY)
+        source_up = self.data.xmat[self._source_id].reshape(3, 3)[2, 2]
+        tilt_source = float(np.arccos(np.clip(source_up, -1.0, 1.0)))
+        tilt_target = float(np.arccos(np.clip(axis[2], -1.0, 1.0)))
+        dof = self._source_dof
+        speed = float(np.linalg.norm(self.data.qvel[dof:dof + 3]))
+        released = not self._fingers_touch(self._source_id)
+        hand_distance_m = float(np.linalg.norm(self.ee_pose()[:3] - source_pos))
         nested = (bottom_below_rim_m > 0.0 and axis_offset_m < NEST_AXIS_TOLERANCE_M
                   and bottom_below_rim_m < CUP_HEIGHT_M)
         upright = max(tilt_source, tilt_target) < UPRIGHT_TOLERANCE_RAD
         at_rest = speed < REST_SPEED_M_S
         return {
-            "success": bool(nested and upright and at_rest and released),
+            "success": bool(nested and upright and at_rest and released
+                            and hand_distance_m > HAND_CLEAR_M),
             "bottom_below_rim_m": bottom_below_rim_m,
             "axis_offset_m": axis_offset_m,
             "cup_tilt_rad": max(tilt_source, tilt_target),
             "cup_speed_m_s": speed,
             "gripper_released": released,
+            "hand_distance_m": hand_distance_m,
         }
-
-    def _source_dof(self) -> int:
-        return int(self.model.joint(SOURCE_CUP_FREE).dofadr[0])
 
     # ------------------------------------------------------------------ expert
     def make_expert(self, rng: np.random.Generator) -> SegmentExpert:
@@ -156,16 +166,16 @@ class StackCupEnv(FafEnv):
 
         def grasp_quat() -> np.ndarray:
             # Fingers close across the cup, the hand along the robot's bearing to it.
-            cup = self.data.body(SOURCE_CUP_BODY).xpos
-            base = self.data.body("base_link").xpos
+            cup = self.data.xpos[self._source_id]
+            base = self.data.xpos[self.robot.base_body_id]
             return top_down_grasp_quat(np.arctan2(cup[1] - base[1], cup[0] - base[0]))
 
         def above_source() -> np.ndarray:
-            cup = self.data.body(SOURCE_CUP_BODY).xpos
+            cup = self.data.xpos[self._source_id]
             return np.concatenate([cup + [0, 0, GRASP_HEIGHT_M + approach_m], grasp_quat()])
 
         def at_source() -> np.ndarray:
-            cup = self.data.body(SOURCE_CUP_BODY).xpos
+            cup = self.data.xpos[self._source_id]
             return np.concatenate([cup + [0, 0, GRASP_HEIGHT_M], self.ee_pose()[3:]])
 
         def lifted() -> np.ndarray:
@@ -175,34 +185,38 @@ class StackCupEnv(FafEnv):
 
         def held_offset() -> np.ndarray:
             # Where the cup sits relative to the grasp site right now (world frame).
-            return self.data.body(SOURCE_CUP_BODY).xpos - self.ee_pose()[:3]
+            return self.data.xpos[self._source_id] - self.ee_pose()[:3]
 
         def place_quat() -> np.ndarray:
-            target = self.data.body(TARGET_CUP_BODY).xpos
-            base = self.data.body("base_link").xpos
+            target = self.data.xpos[self._target_id]
+            base = self.data.xpos[self.robot.base_body_id]
             return top_down_grasp_quat(np.arctan2(target[1] - base[1], target[0] - base[0]))
 
         def above_target() -> np.ndarray:
-            target = self.data.body(TARGET_CUP_BODY).xpos
+            target = self.data.xpos[self._target_id]
             site = target - held_offset()
             site[2] = self.ee_pose()[2]
             return np.concatenate([site, place_quat()])
 
         def into_target() -> np.ndarray:
-            target = self.data.body(TARGET_CUP_BODY).xpos
+            target = self.data.xpos[self._target_id]
             site = target - held_offset()
-            site[2] = self.ee_pose()[2] - (self.data.body(SOURCE_CUP_BODY).xpos[2]
+            site[2] = self.ee_pose()[2] - (self.data.xpos[self._source_id][2]
                                            - target[2] - release_m)
             return np.concatenate([site, self.ee_pose()[3:]])
 
         def retreat() -> np.ndarray:
             pose = self.ee_pose().copy()
-            pose[2] += 0.12
+            pose[2] += 0.08
             return pose
 
         s = speed
+        start = self.ee_pose()
+        raised = np.concatenate([start[:3], top_down_grasp_quat(0.0)])
+        raised[2] = TABLE_TOP_Z_M + CUP_HEIGHT_M + rng.uniform(0.12, 0.16) + GRASP_HEIGHT_M
         segments = [
-            Segment(above_source, 3.0 / s, gripper=0.0, name="approach"),
+            Segment(raised, 2.0 / s, gripper=0.0, name="raise"),
+            Segment(above_source, 2.5 / s, name="approach"),
             Segment(at_source, 1.5 / s, name="descend"),
             Segment(None, 1.0, gripper=1.0, name="grasp"),
             Segment(None, rng.uniform(0.2, 0.5), name="settle"),
@@ -212,38 +226,43 @@ class StackCupEnv(FafEnv):
             Segment(above_target, 1.0 / s, name="align"),
             Segment(into_target, 1.5 / s, name="lower"),
             Segment(None, 0.8, gripper=0.0, name="release"),
-            Segment(retreat, 1.5 / s, name="retreat"),
+            Segment(retreat, 1.2 / s, name="retreat"),
+            Segment(start, 3.0 / s, name="return"),
             Segment(None, 1.0, name="wait"),
         ]
         return SegmentExpert(self, segments)
 
     # ------------------------------------------------------------------ state cases
     def state_cases(self) -> list[StateCase]:
-        def nest(env: StackCupEnv, height_m: float, offset_m: float) -> None:
-            target = env.data.body(TARGET_CUP_BODY)
-            pos = target.xpos + np.array([offset_m, 0.0, height_m])
-            env._set_free(SOURCE_CUP_FREE, pos, target.xquat)
+        def put(env: StackCupEnv, height_m: float, offset_m: float) -> None:
+            # The moved cup upright at `offset_m` beside / `height_m` above the target's bottom.
+            env.set_robot_qpos({"base_x": -0.4})  # the hand well away from the cups
+            pos = env.data.xpos[env._target_id] + np.array([offset_m, 0.0, height_m])
+            env._set_free(SOURCE_CUP_FREE, pos, env.data.xquat[env._target_id])
             mujoco.mj_forward(env.model, env.data)
 
         def nested(env: StackCupEnv) -> None:
-            nest(env, 0.04, 0.0)
-            mujoco.mj_step(env.model, env.data, nstep=500)
+            put(env, 0.04, 0.0)
+            mujoco.mj_step(env.model, env.data, nstep=500)  # drops in and settles
+
+        def dropping(env: StackCupEnv) -> None:
+            put(env, 0.04, 0.0)
+            env.data.qvel[env._source_dof + 2] = -0.3  # still falling into the cup
 
         def on_rim(env: StackCupEnv) -> None:
-            # Resting tilted against the rim: not nested, off-axis.
-            nest(env, CUP_HEIGHT_M + 0.002, 0.03)
+            put(env, CUP_HEIGHT_M + 0.002, 0.03)
+            mujoco.mj_step(env.model, env.data, nstep=500)  # comes to rest off-axis
 
         def hovering(env: StackCupEnv) -> None:
-            # Held above the target cup, bottom 2 cm above its rim.
-            nest(env, CUP_HEIGHT_M + 0.02, 0.0)
+            put(env, CUP_HEIGHT_M + 0.02, 0.0)  # bottom 2 cm above the rim, as if held
 
         def beside(env: StackCupEnv) -> None:
-            nest(env, 0.0, 0.09)
+            put(env, 0.0, 0.09)
 
         return [
             StateCase("nested and released", True, nested),
-            StateCase("resting on the rim, off-axis", False, on_rim),
+            StateCase("nested but still falling", False, dropping),
+            StateCase("dropped on the rim, off-axis", False, on_rim),
             StateCase("hovering above the rim", False, hovering),
             StateCase("standing beside the target cup", False, beside),
         ]
-

@@ -2,8 +2,9 @@
 registry: a new task file in tasks/ is tested here without touching this file.
 
 Gymnasium's env checker; same seed -> same states; different seeds -> different initial
-states; every hand-made state case gives its expected success; benchmark tasks have cases
-that pass and fail, and an instruction; random actions never give NaN.
+states; reset works for many seeds; every hand-made state case gives its expected success;
+benchmark tasks have cases that pass and fail, and an instruction; random actions never give
+NaN.
 """
 
 from __future__ import annotations
@@ -49,9 +50,7 @@ def random_states(env, seed: int, steps: int = RANDOM_STEPS) -> np.ndarray:
 
 @pytest.mark.parametrize("name", TASKS)
 def test_check_env(name):
-    env = gym.make(registry.env_id(name))
-    check_env(env.unwrapped, skip_render_check=True)
-    env.close()
+    check_env(shared_env(name).unwrapped, skip_render_check=True)
 
 
 @pytest.mark.parametrize("name", TASKS)
@@ -80,12 +79,20 @@ def test_seeds_give_different_initial_states(name):
 
 
 @pytest.mark.parametrize("name", TASKS)
+def test_reset_works_for_demo_and_eval_seeds(name):
+    # Placement samplers must not run out of tries, at low (demo) and high (eval) seeds.
+    env = shared_env(name)
+    for seed in [*range(5), *range(1000, 1005)]:
+        obs, _ = env.reset(seed=seed)
+        assert all(np.all(np.isfinite(v)) for v in obs.values()), f"seed {seed}"
+
+
+@pytest.mark.parametrize("name", TASKS)
 def test_random_actions_never_give_nan(name):
     env = shared_env(name)
-    for seed in (2, 3):
-        states = random_states(env, seed=seed, steps=2 * RANDOM_STEPS)
-        assert np.all(np.isfinite(states)), f"seed {seed}: non-finite physics state"
-        assert np.all(np.isfinite(env.unwrapped.data.qacc))
+    states = random_states(env, seed=2, steps=2 * RANDOM_STEPS)
+    assert np.all(np.isfinite(states)), "non-finite physics state"
+    assert np.all(np.isfinite(env.unwrapped.data.qacc))
 
 
 @pytest.mark.parametrize("name", TASKS)

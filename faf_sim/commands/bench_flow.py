@@ -10,10 +10,10 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "bench-flow",
         help="inference speed of the flow models at batch 1 (untrained weights)",
-        description="Prints one JSON line {\"faf_ms\", \"fm_ms\", \"diffusion_ms\"}: median ms "
+        description='Prints one JSON line {"faf_ms", "fm_ms", "diffusion_ms"}: median ms '
         "per flow at batch 1 after warm-up, the three methods on the same trunk, one process.",
     )
-    p.add_argument("--preset", choices=("cpu", "paper"), default="cpu")
+    p.add_argument("--preset", choices=("cpu", "paper", "tiny"), default="cpu", help="tiny: tests")
     p.add_argument("--device", default="cpu")
     p.add_argument("--repeats", type=int, default=20)
     p.add_argument("--warmup", type=int, default=3)

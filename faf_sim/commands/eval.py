@@ -80,45 +80,9 @@ def git_commit() -> str | None:
     return out.stdout.strip() or None
 
 
-def run_jobs(policy: str, jobs: list[tuple[str, int]], workers: int, video_dir: str | None):
-    """EpisodeResults of `jobs` ((task, seed) pairs) in their order, with a progress bar."""
-    from tqdm import tqdm
-
-    from faf_sim.eval.rollout import EpisodeRunner, worker_init, worker_run
-
-    results = {}
-    bar = tqdm(total=len(jobs), desc=f"eval {policy}", unit="ep", file=sys.stderr)
-    successes = 0
-
-    def record(result) -> None:
-        nonlocal successes
-        results[(result.task, result.seed)] = result
-        successes += result.success
-        bar.set_postfix_str(f"{result.task} ok={successes}/{len(results)}")
-        bar.update()
-
-    try:
-        if workers == 1:
-            runner = EpisodeRunner(policy, video_dir)
-            try:
-                for task, seed in jobs:
-                    record(runner(task, seed))
-            finally:
-                runner.close()
-        else:
-            import multiprocessing
-
-            ctx = multiprocessing.get_context("spawn")
-            with ctx.Pool(workers, initializer=worker_init, initargs=(policy, video_dir)) as pool:
-                for result in pool.imap_unordered(worker_run, jobs, chunksize=1):
-                    record(result)
-    finally:
-        bar.close()
-    return [results[job] for job in jobs]
-
-
 def run(args: argparse.Namespace) -> int:
     import faf_sim
+    from faf_sim.eval.rollout import run_episodes
     from faf_sim.eval.success_stats import summarize_episodes
     from faf_sim.eval.tables import order_tasks, success_table
     from faf_sim.registry import resolve_task_names
@@ -153,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
 
     jobs = [(name, seed) for name in names for seed in seeds]
     start = time.perf_counter()
-    results = run_jobs(args.policy, jobs, args.workers, video_dir)
+    results = run_episodes(args.policy, jobs, args.workers, video_dir)
     episodes = [r.to_dict() for r in results]
     summary = summarize_episodes(episodes, names)
     report: dict[str, Any] = {
@@ -196,7 +160,11 @@ def run(args: argparse.Namespace) -> int:
     print(table)
     errors = [r for r in results if r.error]
     if errors:
-        print(f"\n{len(errors)} episode(s) raised (counted as failures); first:", file=sys.stderr)
-        print(f"{errors[0].task} seed {errors[0].seed}:\n{errors[0].error}", file=sys.stderr)
+        counts = {name: sum(r.task == name for r in errors) for name in names}
+        listed = ", ".join(f"{name} {n}/{len(seeds)}" for name, n in counts.items() if n)
+        print(f"\nepisodes that raised (counted as failures): {listed}", file=sys.stderr)
+        for name in (name for name, n in counts.items() if n):  # the first traceback of each
+            first = next(r for r in errors if r.task == name)
+            print(f"\n{name} seed {first.seed}:\n{first.error}", file=sys.stderr)
         return 1
     return 0

@@ -18,7 +18,7 @@ def register(subparsers) -> None:
     p.add_argument(
         "--data", required=True, help="directory of <Task>.hdf5, or synthetic:R[:D] (generated)"
     )
-    p.add_argument("--preset", choices=("cpu", "paper"), default="cpu")
+    p.add_argument("--preset", choices=("cpu", "paper", "tiny"), default="cpu", help="tiny: tests")
     p.add_argument("--out", required=True, help="run directory (config, checkpoint, loss.csv)")
     p.add_argument("--steps", type=int, default=None, help="override the preset's steps")
     p.add_argument("--batch-size", type=int, default=None, help="override the global batch")

@@ -1,1 +1,1 @@
-"""TODO"""
+"""Demo datasets: collection, crash-safe HDF5 writer, torch-free reader, pictures."""

@@ -75,6 +75,10 @@ def episode_frames(demo: dict):
     scale = max(1, 512 // frames.shape[1])
     for t in range(len(frames)):
         yield draw_tracks(
-            frames[t], demo["flow/tracks"], demo["flow/visible"], demo["flow/point_is_ee"],
-            scale, upto=t,
+            frames[t],
+            demo["flow/tracks"],
+            demo["flow/visible"],
+            demo["flow/point_is_ee"],
+            scale,
+            upto=t,
         )

@@ -205,6 +205,10 @@ class FafEnv(gym.Env):
         self._last_target_pose = self.ee_pose()
         obs = self._get_obs()
         info = {"instruction": self.instruction(), **self._evaluate()}
+        if options.get("goal"):  # goal image and reference flow from an expert run on a twin
+            from faf_sim.tracking.goal import goal_specification
+
+            info.update(goal_specification(self, seed, options))
         return obs, info
 
     def step(self, action):

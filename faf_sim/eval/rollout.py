@@ -1,5 +1,5 @@
-"""One evaluation episode of a policy on a task, and the per-process runner that `faf-sim eval`
-uses (in the main process or in each "spawn" worker).
+"""Evaluation episodes: one episode of a policy on a task, the per-process runner that keeps
+the envs, and `run_episodes` over many (task, seed) pairs in one or several "spawn" processes.
 
 An episode is fully determined by (task, policy, seed): `env.reset(seed=seed)`, and the policy
 draws its own randomness from the same seed, so running the seeds in any order, in any number
@@ -8,9 +8,10 @@ of processes, gives the same results.
 
 from __future__ import annotations
 
+import sys
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Protocol
@@ -195,3 +196,50 @@ def worker_init(policy: str, video_dir: str | None) -> None:
 def worker_run(job: tuple[str, int]) -> EpisodeResult:
     assert _WORKER_RUNNER is not None, "worker_init was not called"
     return _WORKER_RUNNER(*job)
+
+
+def run_episodes(
+    policy: str,
+    jobs: Sequence[tuple[str, int]],
+    workers: int = 1,
+    video_dir: str | Path | None = None,
+) -> list[EpisodeResult]:
+    """EpisodeResults of `jobs` ((task, seed) pairs), in their order, with a tqdm bar.
+
+    workers > 1 runs them in that many "spawn" processes, each with its own envs; the results
+    are the same as with one.
+    """
+    from tqdm import tqdm
+
+    results: dict[tuple[str, int], EpisodeResult] = {}
+    bar = tqdm(total=len(jobs), desc=f"eval {policy}", unit="ep", file=sys.stderr)
+    successes = 0
+
+    def record(result: EpisodeResult) -> None:
+        nonlocal successes
+        results[(result.task, result.seed)] = result
+        successes += result.success
+        bar.set_postfix_str(f"{result.task} ok={successes}/{len(results)}")
+        bar.update()
+
+    try:
+        if workers == 1:
+            runner = EpisodeRunner(policy, video_dir)
+            try:
+                for task, seed in jobs:
+                    record(runner(task, seed))
+            finally:
+                runner.close()
+        else:
+            import multiprocessing
+
+            ctx = multiprocessing.get_context("spawn")
+            vdir = None if video_dir is None else str(video_dir)
+            with ctx.Pool(
+                min(workers, len(jobs)), initializer=worker_init, initargs=(policy, vdir)
+            ) as pool:
+                for result in pool.imap_unordered(worker_run, jobs, chunksize=1):
+                    record(result)
+    finally:
+        bar.close()
+    return [results[(task, int(seed))] for task, seed in jobs]

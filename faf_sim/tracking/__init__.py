@@ -1,1 +1,1 @@
-"""TODO"""
+"""Exact ground truth from the simulator: point grids, tracks, EE masks, goal specification."""

@@ -8,6 +8,7 @@ changes no part of the integration state, so the trajectory is the same as witho
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -82,7 +83,7 @@ class EpisodeRecorder:
     def __init__(self, env, config: RecordConfig):
         self.env = env
         self.config = config
-        self.views = CameraViews(env.model, config.image_size)
+        self.views = views_of(env, config.image_size)
         self.frames: dict[str, list[np.ndarray]] = {}
         self.tracker: PointTracker | None = None
 
@@ -93,6 +94,10 @@ class EpisodeRecorder:
         R = cfg.image_size
         K = env.camera_intrinsics(C.FIXED_CAMERA, R)
         T_wc = env.camera_pose(C.FIXED_CAMERA)
+        # The renderer's result depends (by ~1e-5 m of depth) on the camera it rendered last:
+        # render the camera that ends every frame first, so that episodes are bit-identical
+        # whatever the renderer did before.
+        self.views.rgb(env.data, cfg.cameras[-1])
         _, depth = self.views.rgb_depth(env.data, C.FIXED_CAMERA)
         obj_id, obj_type = self.views.objects(env.data, C.FIXED_CAMERA)
         query = query_grid(R, cfg.track.grid_size, cfg.track.margin_fraction)
@@ -130,7 +135,7 @@ class EpisodeRecorder:
         f, tr = self.frames, self.tracker
         head = np.stack(f[f"{C.FIXED_CAMERA}_rgb"])
         out = {
-            "actions": np.stack(f["actions"]).reshape(-1, 8).astype(np.float32),
+            "actions": np.array(f["actions"], dtype=np.float32).reshape(-1, 8),
             "states": np.stack(f["states"]).astype(np.float64),
             "ee_mask": self.ee_mask,
             "goal_rgb": head[success_step].copy(),
@@ -151,8 +156,16 @@ class EpisodeRecorder:
             out[f"obs/{camera}_rgb"] = np.stack(f[f"{camera}_rgb"])
         return out
 
-    def close(self) -> None:
-        self.views.close()
+
+_VIEWS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def views_of(env, image_px: int) -> CameraViews:
+    """The renderer of `env` at image_px, made once (making one costs ~1 s with Mesa)."""
+    per_env = _VIEWS.setdefault(env, {})
+    if image_px not in per_env:
+        per_env[image_px] = CameraViews(env.model, image_px)
+    return per_env[image_px]
 
 
 def record_expert_episode(
@@ -162,11 +175,13 @@ def record_expert_episode(
     max_steps: int = 200,
     options: dict[str, Any] | None = None,
     reset: bool = True,
+    keep_failed: bool = False,
 ) -> Episode:
     """Reset `env` (a FafEnv, unwrapped) with `seed`, run its expert and record the episode.
 
     With `reset=False` the episode starts from the env's current state (the expert is still
     drawn from `seed`). Successful when the task's success check passes within `max_steps`.
+    A failed episode carries no arrays unless `keep_failed` (then its goal is the last frame).
     """
     if reset:
         obs, info = env.reset(seed=seed, options=options)
@@ -174,29 +189,27 @@ def record_expert_episode(
         obs, info = state_obs(env), {"instruction": env.instruction()}
     instruction = str(info.get("instruction", env.instruction()))
     recorder = EpisodeRecorder(env, config)
-    try:
-        if info.get("success"):
-            return Episode(seed, False, -1, 0, instruction, {}, "already successful at reset")
-        expert = make_expert(env, seed)
-        recorder.start()
-        success_step, held, action = -1, 0, None
-        for t in range(1, max_steps + 1):
-            if expert.done:
-                held += 1
-                if held > config.hold_steps or action is None:
-                    break
-            else:
-                action = np.asarray(expert.act(obs), dtype=np.float32)
-            obs, _, _, _, info = env.step(action)
-            recorder.step(action)
-            if success_step < 0 and info.get("success"):
-                success_step = t
-            if success_step >= 0 and t - success_step >= config.post_success_steps:
+    if info.get("success"):
+        return Episode(seed, False, -1, 0, instruction, {}, "already successful at reset")
+    expert = make_expert(env, seed)
+    recorder.start()
+    success_step, held, action = -1, 0, None
+    for t in range(1, max_steps + 1):
+        if expert.done:
+            held += 1
+            if held > config.hold_steps or action is None:
                 break
-        steps = len(recorder.frames["actions"])
-        if success_step < 0:
-            why = "expert done without success" if expert.done else f"no success in {max_steps} steps"
-            return Episode(seed, False, -1, steps, instruction, {}, why)
-        return Episode(seed, True, success_step, steps, instruction, recorder.arrays(success_step))
-    finally:
-        recorder.close()
+        else:
+            action = np.asarray(expert.act(obs), dtype=np.float32)
+        obs, _, _, _, info = env.step(action)
+        recorder.step(action)
+        if success_step < 0 and info.get("success"):
+            success_step = t
+        if success_step >= 0 and t - success_step >= config.post_success_steps:
+            break
+    steps = len(recorder.frames["actions"])
+    if success_step < 0:
+        why = "expert done without success" if expert.done else f"no success in {max_steps} steps"
+        arrays = recorder.arrays(steps) if keep_failed else {}
+        return Episode(seed, False, -1, steps, instruction, arrays, why)
+    return Episode(seed, True, success_step, steps, instruction, recorder.arrays(success_step))

@@ -1,0 +1,67 @@
+"""`faf-sim show-flow`: I, G, the ground-truth flow and each run's flow over I (paper Fig. 3)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "show-flow",
+        help="draw ground-truth and generated flows over I as a PNG",
+        description="One held-out sample: I, G, the ground truth and each run's flow over I, "
+        "plus Flow as Flow's intermediate steps (the paper's Fig. 3 layout).",
+    )
+    p.add_argument("--runs", default="", help="comma list of run directories (may be empty)")
+    p.add_argument("--data", required=True, help="directory of <Task>.hdf5, or synthetic:R[:D]")
+    p.add_argument("--out", required=True, help="output PNG path")
+    p.add_argument("--split", choices=("in_domain", "zero_shot", "train"), default="in_domain")
+    p.add_argument("--index", type=int, default=0, help="sample index in the split")
+    p.add_argument("--scale", type=int, default=4, help="upscaling of the data image")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import cv2
+    import h5py
+    import numpy as np
+    import torch
+
+    from faf_sim.agents.checkpoint import load_run
+    from faf_sim.agents.config import FlowGenConfig, method_name
+    from faf_sim.agents.evaluate import batches
+    from faf_sim.agents.flow_dataset import load_demos, task_files, to_pixels
+    from faf_sim.agents.synthetic_data import resolve_data_dir
+    from faf_sim.agents.visualize import figure
+
+    data_dir = resolve_data_dir(args.data)
+    runs = [load_run(r) for r in args.runs.split(",") if r.strip()]
+    cfg = runs[0][1] if runs else FlowGenConfig()
+    demos = load_demos(
+        data_dir, args.split, cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks
+    )
+    if not 0 <= args.index < len(demos):
+        raise SystemExit(f"--index {args.index} is outside the split's {len(demos)} samples")
+    i = args.index
+    with h5py.File(task_files(data_dir)[demos.task[i]], "r") as f:
+        g = f["data"][demos.demo[i]]
+        image, goal = g["obs/head_fixed_rgb"][0], g["goal_rgb"][()]
+    one = demos.__class__(**{k: v[i : i + 1] for k, v in vars(demos).items()})
+    batch = next(batches(one, 1, "cpu"))
+    flows, faf_steps = {}, None
+    generator = torch.Generator().manual_seed(0)
+    for model, run_cfg in runs:
+        pred = model.generate(batch, generator=generator)[0].double().numpy()
+        pred_px = to_pixels(pred, float(demos.image_px[i]))
+        flows[method_name(run_cfg)] = pred_px
+        if run_cfg.flow.method == "faf" and faf_steps is None:
+            faf_steps = pred_px
+    picture = figure(
+        image, goal, demos.tracks_px[i], flows, faf_steps, args.scale, demos.point_is_ee[i]
+    )
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(out), cv2.cvtColor(np.ascontiguousarray(picture), cv2.COLOR_RGB2BGR))
+    print(f"wrote {out} ({demos.task[i]}/{demos.demo[i]}, {len(flows)} methods)")
+    return 0

@@ -1,0 +1,88 @@
+"""Goal image and reference flow for any initial state (DESIGN §7), for the goal option.
+
+`env.reset(seed=s, options={"goal": True})` calls `goal_specification(env, s, options)`: the
+task's expert runs on a twin of the env (a second instance of its class, built once and kept,
+reset with the same seed and options, then given the env's exact physics state), and the
+`head_fixed` frame at success is G, the exact tracks of the grid the reference flow. A twin
+rather than a rollout on the env itself: the episode is more than `get_state()` (targets and
+choices drawn at reset, model fields such as the `head_fixed` pose, success timers), and the
+twin's reset rebuilds all of it; the env itself is only read, so its state is unchanged bit for
+bit. The twin's rollout is the one `faf-sim collect` records for the same seed, so G equals the
+demo's `goal_rgb`.
+"""
+
+from __future__ import annotations
+
+import weakref
+from typing import Any
+
+import numpy as np
+
+from faf_sim.tracking.episode import RecordConfig, record_expert_episode
+from faf_sim.tracking.tracker import TrackConfig
+
+_TWINS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _twin(env):
+    twin = _TWINS.get(env)
+    if twin is None:
+        kwargs = dict(env.spec.kwargs) if env.spec is not None else {}
+        kwargs.update(obs_mode="state", render_mode=None, image_size=env.image_size)
+        twin = type(env)(**kwargs)
+        _TWINS[env] = twin
+    return twin
+
+
+def goal_specification(
+    env,
+    seed: int | None,
+    options: dict[str, Any] | None = None,
+    config: RecordConfig | None = None,
+    max_steps: int | None = None,
+) -> dict[str, Any]:
+    """The goal of `env`'s current episode (call right after its reset with `seed`).
+
+    Returns `goal_rgb` (R, R, 3) uint8 (R = env.image_size), `goal_success` (bool; False when
+    the expert failed, and then the arrays hold the last frame), `goal_success_step`,
+    `goal_tracks` (T+1, N, 2) float32 [px], `goal_visible` (T+1, N), `goal_query_uv` (N, 2),
+    `goal_point_is_ee` (N,), `goal_ee_mask` (R, R) and `goal_flow` (H=8, N, 2): the tracks at
+    the flow model's H frames from 0 to the success step.
+    """
+    from faf_sim.data.reader import frame_indices
+    from faf_sim.registry import tasks
+
+    if seed is None:
+        raise ValueError("the goal option needs reset(seed=...): the expert is drawn from it")
+    env = env.unwrapped
+    if config is None:
+        grid = int((options or {}).get("goal_grid_size", TrackConfig().grid_size))
+        config = RecordConfig(image_size=env.image_size, track=TrackConfig(grid_size=grid))
+    if max_steps is None:
+        info = tasks().get(getattr(env, "task_name", ""), None)
+        max_steps = info.max_episode_steps if info is not None else 200
+    state = env.get_state()
+    twin = _twin(env)
+    twin_options = {k: v for k, v in (options or {}).items() if k != "goal"}
+    twin.reset(seed=seed, options=twin_options)
+    twin.set_state(state)
+    episode = record_expert_episode(twin, seed, config, max_steps, reset=False, keep_failed=True)
+    a = episode.arrays
+    step = episode.success_step if episode.success else len(a["flow/tracks"]) - 1
+    return {
+        "goal_rgb": a["obs/head_fixed_rgb"][step].copy(),
+        "goal_success": bool(episode.success),
+        "goal_success_step": int(step),
+        "goal_tracks": a["flow/tracks"],
+        "goal_visible": a["flow/visible"],
+        "goal_query_uv": a["flow/query_uv"],
+        "goal_point_is_ee": a["flow/point_is_ee"],
+        "goal_ee_mask": a["ee_mask"],
+        "goal_flow": a["flow/tracks"][frame_indices(0, step, 8)],
+        "goal_actions": a["actions"],
+    }
+
+
+def same_state(a: np.ndarray, b: np.ndarray) -> bool:
+    """Bit-for-bit equality of two get_state() vectors (NaN-safe)."""
+    return a.shape == b.shape and a.tobytes() == b.tobytes()
