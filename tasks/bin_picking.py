@@ -1,13 +1,14 @@
 """BinPicking: pick the named object from the table, turn the base and drop it into the bin.
 
 Task description: objects stand on a table in front of the robot; a bin stands on the floor to
-the robot's front-right, about 60-75 deg clockwise of the table. The robot grasps the named
-object top-down, lifts it, turns its base to face the bin and releases the object into it.
+the robot's front-right, about 60-75 deg clockwise of the table (the base turns by 70-90 deg).
+The robot grasps the named object top-down, lifts it, turns its base to face the bin and
+releases the object into it.
 
 Randomizations: which 3 of {can, snack box, sponge, apple, block} are on the table (props not
-used wait out of view behind the robot) and which one is the target; their positions (x 0.5-0.6,
-y -0.2-0.02 m, at least their footprints apart) and yaws (uniform); the bin's position (+-3 cm)
-and yaw (90 +-12 deg); the robot's start (x, y +-3 cm, yaw +-3 deg).
+used wait out of view behind the robot) and which one is the target; their positions (x
+0.48-0.64, y -0.26..-0.02 m, footprints at least 1 cm apart) and yaws (uniform); the bin's
+position (+-3 cm) and yaw (90 +-12 deg); the robot's start (x, y +-3 cm, yaw +-3 deg).
 
 Success conditions: the target's centre of mass inside the bin's interior volume
 (`bin_interior`), the target at rest (< 3 cm/s, < 0.5 rad/s), and no finger touching it

@@ -3,8 +3,8 @@ one of two receptacles (a bin and an open cardboard box) standing side by side.
 
 Task description: objects stand on a table in front of the robot; a bin and an open cardboard
 box stand next to each other on the floor to the robot's front-right, 55-90 deg clockwise of
-the table. The robot grasps the named object top-down, turns its base towards the named
-receptacle and releases the object into it.
+the table (the base turns by 65-90 deg). The robot grasps the named object top-down, turns its
+base towards the named receptacle and releases the object into it.
 
 Randomizations: which 3 of {can, snack box, sponge, apple, block} are on the table (props not
 used wait out of view behind the robot), which one is the target and which receptacle is named

@@ -61,6 +61,7 @@ GOAL_DEPTH_M = 0.14  # where the expert pushes the chair's centre to (the backre
 
 STEER_GAIN_M_PER_RAD = 0.6  # contact shift along the backrest per radian of heading error
 STEER_LIMIT_M = 0.1
+CENTRING_RAD_PER_M = 0.5  # heading wanted towards the table's centre line per metre off it
 PUSH_LEAD_M = 0.04  # the hand's target runs this far ahead of the backrest
 
 
@@ -168,10 +169,11 @@ class PushChairEnv(FafEnv):
 
     def push_target(self) -> np.ndarray:
         """Hand target of the steered push: just past the backrest, towards the table."""
-        yaw = self.chair_yaw_rad()
-        along = float(np.clip(STEER_GAIN_M_PER_RAD * yaw, -STEER_LIMIT_M, STEER_LIMIT_M))
-        # The chair's centre should also end up in front of the table's centre.
-        along += float(np.clip(-0.8 * self.data.xpos[self._chair_id][1], -0.06, 0.06))
+        # Steer the heading towards the table's centre line: pushing the backrest left of its
+        # middle turns the chair clockwise.
+        y_m = float(self.data.xpos[self._chair_id][1])
+        heading_error = self.chair_yaw_rad() + np.clip(CENTRING_RAD_PER_M * y_m, -0.15, 0.15)
+        along = float(np.clip(STEER_GAIN_M_PER_RAD * heading_error, -STEER_LIMIT_M, STEER_LIMIT_M))
         point = self._backrest_point(along, -PUSH_LEAD_M)
         approach = mat_from_quat(self._hand_quat())[:, 2]
         return np.concatenate([point - FINGERTIP_OFFSET_M * approach, self._hand_quat()])

@@ -1,9 +1,10 @@
 """StackBlock: pick a block from the table, turn the base and stack it on a two-block tower.
 
 Task description: a block lies on a table in front of the robot; a tower of two blocks stands
-on a low stool on the floor to the robot's front-right, about 60-75 deg clockwise of the table.
-The robot grasps the block top-down, turns its base to the tower and sets the block precisely
-on its top block (4.5 cm cubes: a few degrees of base-turn error misplace it).
+on a low stool on the floor to the robot's front-right, about 60-75 deg clockwise of the table
+(the base turns 70-90 deg). The robot grasps the block top-down, turns its base to the tower
+and sets the block precisely on its top block (4.5 cm cubes: a few degrees of base-turn
+error misplace it).
 
 Randomizations: the loose block's position on the table (x 0.48-0.64, y -0.26..-0.02 m) and
 yaw (uniform); the stool's position (+-3 cm) and yaw (+-12 deg); the tower's place on the stool

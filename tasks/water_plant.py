@@ -95,12 +95,14 @@ class WaterPlantEnv(FafEnv):
     # ------------------------------------------------------------------ episode
     def _initialize_episode(self, rng: np.random.Generator, options: dict[str, Any]) -> None:
         self._pour_start_time_s = None
-        angle = rng.uniform(*CAN_BEARING_RAD)
-        distance = rng.uniform(*CAN_DISTANCE_M)
-        self._set_free(CAN_FREE, [distance * np.cos(angle), distance * np.sin(angle), 0.0], yaw_quat(rng.uniform(*CAN_YAW_RAD)))
-        angle = rng.uniform(*PLANT_BEARING_RAD)
-        distance = rng.uniform(*PLANT_DISTANCE_M)
-        self._set_free(PLANT_FREE, [distance * np.cos(angle), distance * np.sin(angle), 0.0], yaw_quat(rng.uniform(-np.pi, np.pi)))
+        for joint, bearing, distance, yaw in (
+            (CAN_FREE, CAN_BEARING_RAD, CAN_DISTANCE_M, CAN_YAW_RAD),
+            (PLANT_FREE, PLANT_BEARING_RAD, PLANT_DISTANCE_M, (-np.pi, np.pi)),
+        ):
+            angle = rng.uniform(*bearing)
+            r = rng.uniform(*distance)
+            self._set_free(joint, [r * np.cos(angle), r * np.sin(angle), 0.0],
+                           yaw_quat(rng.uniform(*yaw)))
         self.set_robot_qpos({
             "base_x": rng.uniform(-0.03, 0.03),
             "base_y": rng.uniform(-0.03, 0.03),

@@ -19,6 +19,7 @@ TASKS = [
     "OpenDrawer",
     "CloseBox",
     "PushBinIntoShelf",
+    "PushChair",
 ]
 SLOW_TASKS: set[str] = set()
 EXPERT_SEEDS = (0, 1, 2)

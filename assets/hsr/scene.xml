@@ -2,6 +2,7 @@
   <include file="hsr.xml"/>
 
   <statistic center="0.3 0 0.6" extent="1.6"/>
+  <!-- extent 1.6 m: near/far planes at 0.01 / 50 x extent, i.e. 1.6 cm and 80 m. -->
 
   <visual>
     <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
@@ -11,12 +12,12 @@
   </visual>
 
   <asset>
-    <texture type="skybox" builtin="gradient" rgb1="0.3 0.5 0.7" rgb2="0 0 0" width="512"
-             height="3072"/>
     <texture type="2d" name="floor_grid" builtin="checker" mark="edge" rgb1="0.72 0.66 0.58"
              rgb2="0.66 0.6 0.52" markrgb="0.6 0.55 0.48" width="300" height="300"/>
     <material name="floor_mat" texture="floor_grid" texuniform="true" texrepeat="4 4"
               reflectance="0"/>
+    <material name="wall_mat" rgba="0.86 0.84 0.8 1"/>
+    <material name="ceiling_mat" rgba="0.95 0.95 0.95 1"/>
   </asset>
 
   <worldbody>
@@ -26,5 +27,13 @@
          planar joints above it. -->
     <geom name="floor" type="plane" size="0 0 0.05" material="floor_mat" contype="2"
           conaffinity="1"/>
+    <!-- A 7 x 7 m room: every camera ray ends on a surface, so depth is finite everywhere and
+         one render gives both colour and depth. The walls stop props and the robot. -->
+    <geom name="wall_front" type="box" size="0.05 3.5 1.25" pos="3.55 0 1.25" material="wall_mat"/>
+    <geom name="wall_back" type="box" size="0.05 3.5 1.25" pos="-3.55 0 1.25" material="wall_mat"/>
+    <geom name="wall_left" type="box" size="3.5 0.05 1.25" pos="0 3.55 1.25" material="wall_mat"/>
+    <geom name="wall_right" type="box" size="3.5 0.05 1.25" pos="0 -3.55 1.25" material="wall_mat"/>
+    <geom name="ceiling" type="box" size="3.6 3.6 0.05" pos="0 0 2.55" material="ceiling_mat"
+          contype="0" conaffinity="0"/>
   </worldbody>
 </mujoco>

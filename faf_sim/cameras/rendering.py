@@ -12,7 +12,7 @@ import numpy as np
 
 
 def make_fast(model: mujoco.MjModel) -> None:
-    """Turn off the costly effects (shadows, reflections, MSAA, fine tessellation) in a compiled model."""
+    """Turn off costly effects in a compiled model: shadows, reflections, MSAA, fine meshes."""
     model.light_castshadow[:] = 0
     model.mat_reflectance[:] = 0.0
     model.vis.quality.shadowsize = 0
@@ -33,6 +33,11 @@ class CameraRenderer:
         self.width, self.height = width, height
         self._renderer = mujoco.Renderer(model, height=height, width=width)
 
+    @property
+    def renderer(self) -> mujoco.Renderer:
+        """The underlying `mujoco.Renderer` (for modes this class does not wrap)."""
+        return self._renderer
+
     def rgb(self, data: mujoco.MjData, camera: str | int | mujoco.MjvCamera) -> np.ndarray:
         """(H, W, 3) uint8."""
         self._renderer.update_scene(data, camera)
@@ -46,6 +51,36 @@ class CameraRenderer:
             return self._renderer.render().astype(np.float32)
         finally:
             self._renderer.disable_depth_rendering()
+
+    def rgb_depth(
+        self, data: mujoco.MjData, camera: str | int | mujoco.MjvCamera
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(H, W, 3) uint8 and (H, W) float32 depth [m] read from ONE render.
+
+        `depth()` renders again with segmentation flags, as `mujoco.Renderer` does; reading the
+        depth buffer of the colour render instead halves the cost of an RGB-D frame and gives
+        the same depth (tests/test_rendering.py).
+        """
+        r = self._renderer
+        r.update_scene(data, camera)
+        r._gl_context.make_current()
+        mujoco.mjr_render(r._rect, r._scene, r._mjr_context)
+        rgb = np.empty((self.height, self.width, 3), dtype=np.uint8)
+        z_buffer = np.empty((self.height, self.width), dtype=np.float32)
+        mujoco.mjr_readPixels(rgb, z_buffer, r._rect, r._mjr_context)
+        return np.flipud(rgb).copy(), np.flipud(self._metric_depth(r, z_buffer)).copy()
+
+    @staticmethod
+    def _metric_depth(r: mujoco.Renderer, z_buffer: np.ndarray) -> np.ndarray:
+        """OpenGL reversed-Z buffer -> depth along the optical axis [m] (perspective cameras)."""
+        extent = r.model.stat.extent
+        zfar = np.float32(r.model.vis.map.zfar * extent)
+        znear = np.float32(r.model.vis.map.znear * extent)
+        c_coef = -(zfar + znear) / (zfar - znear)
+        d_coef = -(np.float32(2) * zfar * znear) / (zfar - znear)
+        c_coef = np.float32(-0.5) * c_coef - np.float32(0.5)
+        d_coef = np.float32(-0.5) * d_coef
+        return (d_coef / (z_buffer.astype(np.float64) + c_coef)).astype(np.float32)
 
     def segmentation(self, data: mujoco.MjData, camera: str | int | mujoco.MjvCamera) -> np.ndarray:
         """(H, W) int32 geom id per pixel, -1 where no geom (background, skybox)."""

@@ -302,9 +302,11 @@ class FafEnv(gym.Env):
         if self.obs_mode in ("rgb", "rgbd"):
             renderer = self.obs_renderer()
             for camera in self.cameras:
-                obs[f"{camera}_rgb"] = renderer.rgb(self.data, camera)
                 if self.obs_mode == "rgbd":
-                    obs[f"{camera}_depth"] = renderer.depth(self.data, camera)
+                    rgb, depth = renderer.rgb_depth(self.data, camera)
+                    obs[f"{camera}_rgb"], obs[f"{camera}_depth"] = rgb, depth
+                else:
+                    obs[f"{camera}_rgb"] = renderer.rgb(self.data, camera)
         return obs
 
     def render(self):

@@ -2,13 +2,15 @@
 
 `CameraRenderer.segmentation` keeps geoms only; tracking also needs flex pixels (cloth), so it
 reads MuJoCo's segmentation render (object id and type per pixel) itself. One scene update
-serves the RGB and depth renders of a frame.
+gives both the RGB and the depth of a frame.
 """
 
 from __future__ import annotations
 
 import mujoco
 import numpy as np
+
+from faf_sim.cameras.rendering import CameraRenderer
 
 OBJ_GEOM = int(mujoco.mjtObj.mjOBJ_GEOM)
 OBJ_FLEX = int(mujoco.mjtObj.mjOBJ_FLEX)
@@ -18,27 +20,17 @@ class CameraViews:
     """Renders of a model's cameras at image_px x image_px (square images)."""
 
     def __init__(self, model: mujoco.MjModel, image_px: int):
-        vis = model.vis.global_
-        vis.offwidth = max(vis.offwidth, image_px)
-        vis.offheight = max(vis.offheight, image_px)
         self.image_px = int(image_px)
-        self._renderer = mujoco.Renderer(model, height=image_px, width=image_px)
+        self._camera_renderer = CameraRenderer(model, image_px, image_px)
+        self._renderer = self._camera_renderer.renderer
 
     def rgb(self, data: mujoco.MjData, camera: str) -> np.ndarray:
         """(R, R, 3) uint8."""
-        self._renderer.update_scene(data, camera)
-        return self._renderer.render()
+        return self._camera_renderer.rgb(data, camera)
 
     def rgb_depth(self, data: mujoco.MjData, camera: str) -> tuple[np.ndarray, np.ndarray]:
         """(R, R, 3) uint8 and (R, R) float32 depth along the optical axis [m] of one scene."""
-        self._renderer.update_scene(data, camera)
-        rgb = self._renderer.render()
-        self._renderer.enable_depth_rendering()
-        try:
-            depth = self._renderer.render().astype(np.float32)
-        finally:
-            self._renderer.disable_depth_rendering()
-        return rgb, depth
+        return self._camera_renderer.rgb_depth(data, camera)
 
     def objects(self, data: mujoco.MjData, camera: str) -> tuple[np.ndarray, np.ndarray]:
         """(R, R) int32 object id and (R, R) int32 mjtObj type per pixel (-1, -1 where none)."""
@@ -51,7 +43,7 @@ class CameraViews:
         return seg[..., 0].astype(np.int32), seg[..., 1].astype(np.int32)
 
     def close(self) -> None:
-        self._renderer.close()
+        self._camera_renderer.close()
 
 
 def geom_mask(obj_id: np.ndarray, obj_type: np.ndarray, geom_ids: np.ndarray) -> np.ndarray:
