@@ -331,6 +331,8 @@ def pick_place_segments(
         Segment(hover, 1.5 / speed, name="lower"),
         Segment(release, 1.0 / speed, name="place"),
         Segment(None, 0.6, gripper=0.0, name="open"),
+        # The fingers open at the hand motor's 1 rad/s: let them part before moving away.
+        Segment(None, 1.0, name="let_go"),
         Segment(retreat, 1.2 / speed, name="retreat"),
         Segment(None, 1.0, name="wait"),
     ]

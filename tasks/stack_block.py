@@ -45,7 +45,7 @@ TOWER_STACK_YAW_RAD = np.deg2rad(5.0)
 STACKED_XY_TOL_M = 0.015
 STACKED_Z_TOL_M = 0.006
 LEVEL_COS = float(np.cos(np.deg2rad(10.0)))
-RELEASE_GAP_M = 0.006  # block bottom above the tower top when the hand opens [m]
+RELEASE_GAP_M = 0.003  # block bottom above the tower top when the hand opens [m]
 GRASP_HEIGHT_M = BLOCK_SIZE_M / 2
 
 

@@ -189,3 +189,25 @@ def test_bad_constructor_arguments_raise():
     for kwargs in ({"obs_mode": "pointcloud"}, {"control_mode": "torque"}, {"cameras": ("eye",)}):
         with pytest.raises(ValueError, match="not in"):
             gym.make(ENV_ID, **kwargs)
+
+
+def test_head_cameras_do_not_see_the_head():
+    env = gym.make(ENV_ID).unwrapped
+    obs, _ = env.reset(seed=0)
+    head_geoms = np.flatnonzero(env.model.geom_group == C.HEAD_GEOM_GROUP)
+    assert {env.model.geom(g).name for g in head_geoms} >= {"head_body", "head_rgbd_housing"}
+    target = obs["ee_pose"].copy()
+    target[0] += 0.6  # drive the base (and head) forward, past the world-fixed camera
+    for _ in range(30):
+        env.step(np.concatenate([target, [0.0]]))
+    renderer = env.obs_renderer()
+    for camera in C.SELF_OCCLUDING_CAMERAS:
+        seg = renderer.segmentation(env.data, camera)
+        assert not np.isin(seg, head_geoms).any(), camera
+    # Seen from elsewhere the head is there: render from a free camera looking at it.
+    import mujoco
+
+    free = mujoco.MjvCamera()
+    free.lookat[:] = env.data.body("head_tilt_link").xpos
+    free.distance, free.azimuth, free.elevation = 1.0, 180.0, -10.0
+    assert np.isin(renderer.segmentation(env.data, free), head_geoms).any()

@@ -29,7 +29,7 @@ from faf_sim.agents.train import EMA, lr_factor, train
 from faf_sim.cli import main
 from faf_sim.eval.flow_metrics import static_flow
 
-torch.set_num_threads(2)
+torch.set_num_threads(1)  # the machine is shared: more threads only contend
 R = 32  # synthetic image size [px]
 ZERO_SHOT = ("StackCup",)
 

@@ -26,6 +26,11 @@
                 solref="0.004 1" priority="1" rgba="0.85 0.45 0.2 1"/>
         </default>
       </default>
+      <!-- The head and torso top: geom group 4, left out of the renders of head_rgbd_sensor
+           (which sits in them) and head_fixed (which the head passes once the base drives). -->
+      <default class="head">
+        <geom contype="2" conaffinity="1" group="4" density="0"/>
+      </default>
       <default class="arm">
         <joint damping="2" armature="0.05"/>
       </default>
@@ -62,19 +67,21 @@
 
       <body name="torso_lift_link" pos="0 0 0.752">
         <joint name="torso_lift_joint" type="slide" axis="0 0 1" range="0 0.345" damping="20"/>
-        <geom name="torso_body" class="collision" type="box" size="0.06 0.08 0.06"
+        <geom name="torso_body" class="head" type="box" size="0.06 0.08 0.06"
               pos="-0.06 0 -0.05" mass="3.42" material="hsr_gray"/>
         <body name="head_pan_link" gravcomp="1">
           <joint name="head_pan_joint" axis="0 0 1" range="-3.84 1.75"/>
-          <geom name="head_pan_body" class="collision" type="cylinder" size="0.05 0.02"
+          <geom name="head_pan_body" class="head" type="cylinder" size="0.05 0.02"
                 pos="0 0 0.02" mass="0.57" material="hsr_dark"/>
           <body name="head_tilt_link" pos="0.02 0 0" gravcomp="1">
             <joint name="head_tilt_joint" axis="0 -1 0" range="-1.57 0.52"/>
-            <geom name="head_body" class="collision" type="box" size="0.08 0.1 0.06"
+            <geom name="head_body" class="head" type="box" size="0.08 0.1 0.06"
                   pos="-0.05 0 0.12" mass="2.12" material="hsr_white"/>
-            <geom name="head_display" class="visual" size="0.005 0.09 0.05"
+            <geom name="head_display" class="head" type="box" contype="0" conaffinity="0"
+                  size="0.005 0.09 0.05"
                   pos="0.032 0 0.11" material="hsr_dark"/>
-            <geom name="head_rgbd_housing" class="visual" size="0.02 0.09 0.015"
+            <geom name="head_rgbd_housing" class="head" type="box" contype="0" conaffinity="0"
+                  size="0.02 0.09 0.015"
                   pos="-0.08 0.0 0.215" material="hsr_dark"/>
             <!-- URDF head_rgbd_sensor_link (optical frame: z forward, y down), turned about
                  its x axis by pi into MuJoCo's camera convention (looks along -z, y up). -->

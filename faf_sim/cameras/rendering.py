@@ -10,6 +10,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from faf_sim.robot import constants as C
+
 
 def make_fast(model: mujoco.MjModel) -> None:
     """Turn off costly effects in a compiled model: shadows, reflections, MSAA, fine meshes."""
@@ -32,6 +34,27 @@ class CameraRenderer:
             model.vis.global_.offheight = max(height, model.vis.global_.offheight)
         self.width, self.height = width, height
         self._renderer = mujoco.Renderer(model, height=height, width=width)
+        self._model = model
+        # Geom groups 0-4 are drawn (5 is never used); the head group is left out of the
+        # cameras that sit in or behind the robot's head.
+        self._option_all = mujoco.MjvOption()
+        self._option_all.geomgroup[: C.HEAD_GEOM_GROUP + 1] = 1
+        self._option_no_head = mujoco.MjvOption()
+        self._option_no_head.geomgroup[: C.HEAD_GEOM_GROUP + 1] = 1
+        self._option_no_head.geomgroup[C.HEAD_GEOM_GROUP] = 0
+        self._no_head_cams = {
+            model.camera(name).id
+            for name in C.SELF_OCCLUDING_CAMERAS
+            if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name) >= 0
+        }
+
+    def _update(self, data: mujoco.MjData, camera) -> None:
+        if isinstance(camera, str):
+            cam_id = mujoco.mj_name2id(self._model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        else:
+            cam_id = camera if isinstance(camera, int) else -2
+        option = self._option_no_head if cam_id in self._no_head_cams else self._option_all
+        self._renderer.update_scene(data, camera, scene_option=option)
 
     @property
     def renderer(self) -> mujoco.Renderer:
@@ -40,14 +63,14 @@ class CameraRenderer:
 
     def rgb(self, data: mujoco.MjData, camera: str | int | mujoco.MjvCamera) -> np.ndarray:
         """(H, W, 3) uint8."""
-        self._renderer.update_scene(data, camera)
+        self._update(data, camera)
         return self._renderer.render()
 
     def depth(self, data: mujoco.MjData, camera: str | int | mujoco.MjvCamera) -> np.ndarray:
         """(H, W) float32 depth along the optical axis [m]."""
         self._renderer.enable_depth_rendering()
         try:
-            self._renderer.update_scene(data, camera)
+            self._update(data, camera)
             return self._renderer.render().astype(np.float32)
         finally:
             self._renderer.disable_depth_rendering()
@@ -62,7 +85,7 @@ class CameraRenderer:
         the same depth (tests/test_rendering.py).
         """
         r = self._renderer
-        r.update_scene(data, camera)
+        self._update(data, camera)
         r._gl_context.make_current()
         mujoco.mjr_render(r._rect, r._scene, r._mjr_context)
         rgb = np.empty((self.height, self.width, 3), dtype=np.uint8)
@@ -82,17 +105,23 @@ class CameraRenderer:
         d_coef = np.float32(-0.5) * d_coef
         return (d_coef / (z_buffer.astype(np.float64) + c_coef)).astype(np.float32)
 
-    def segmentation(self, data: mujoco.MjData, camera: str | int | mujoco.MjvCamera) -> np.ndarray:
-        """(H, W) int32 geom id per pixel, -1 where no geom (background, skybox)."""
+    def objects(
+        self, data: mujoco.MjData, camera: str | int | mujoco.MjvCamera
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(H, W) int32 object id and (H, W) int32 mjtObj type per pixel (-1, -1 where none)."""
         self._renderer.enable_segmentation_rendering()
         try:
-            self._renderer.update_scene(data, camera)
+            self._update(data, camera)
             seg = self._renderer.render()
         finally:
             self._renderer.disable_segmentation_rendering()
-        geom_ids = seg[..., 0].astype(np.int32)
-        geom_ids[seg[..., 1] != int(mujoco.mjtObj.mjOBJ_GEOM)] = -1
-        return geom_ids
+        return seg[..., 0].astype(np.int32), seg[..., 1].astype(np.int32)
+
+    def segmentation(self, data: mujoco.MjData, camera: str | int | mujoco.MjvCamera) -> np.ndarray:
+        """(H, W) int32 geom id per pixel, -1 where no geom (background, flex)."""
+        obj_id, obj_type = self.objects(data, camera)
+        obj_id[obj_type != int(mujoco.mjtObj.mjOBJ_GEOM)] = -1
+        return obj_id
 
     def close(self) -> None:
         self._renderer.close()

@@ -70,6 +70,11 @@ HAND_CAMERA = "hand_camera"
 FIXED_CAMERA = "head_fixed"  # world-fixed copy of head_rgbd_sensor, placed at reset
 CAMERAS = (FIXED_CAMERA, HEAD_CAMERA, HAND_CAMERA)
 
+# Geom group of the head and torso top (hsr.xml class "head"): the cameras in or behind the
+# head (head_rgbd_sensor, and head_fixed once the base drives) do not render it.
+HEAD_GEOM_GROUP = 4
+SELF_OCCLUDING_CAMERAS = (FIXED_CAMERA, HEAD_CAMERA)
+
 # Bodies whose geoms form the end-effector (masks, EE labels of tracked points).
 EE_BODIES = (
     "hand_palm_link",

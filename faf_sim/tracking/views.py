@@ -1,8 +1,8 @@
 """The renders that tracking needs from one camera: RGB, depth and per-pixel object ids.
 
-`CameraRenderer.segmentation` keeps geoms only; tracking also needs flex pixels (cloth), so it
-reads MuJoCo's segmentation render (object id and type per pixel) itself. One scene update
-gives both the RGB and the depth of a frame.
+A square-image view of `faf_sim.cameras.rendering.CameraRenderer`: tracking needs flex pixels
+(cloth) as well as geoms, so it reads object ids with their types; one render gives both the
+RGB and the depth of a frame.
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ class CameraViews:
     def __init__(self, model: mujoco.MjModel, image_px: int):
         self.image_px = int(image_px)
         self._camera_renderer = CameraRenderer(model, image_px, image_px)
-        self._renderer = self._camera_renderer.renderer
 
     def rgb(self, data: mujoco.MjData, camera: str) -> np.ndarray:
         """(R, R, 3) uint8."""
@@ -34,13 +33,7 @@ class CameraViews:
 
     def objects(self, data: mujoco.MjData, camera: str) -> tuple[np.ndarray, np.ndarray]:
         """(R, R) int32 object id and (R, R) int32 mjtObj type per pixel (-1, -1 where none)."""
-        self._renderer.enable_segmentation_rendering()
-        try:
-            self._renderer.update_scene(data, camera)
-            seg = self._renderer.render()
-        finally:
-            self._renderer.disable_segmentation_rendering()
-        return seg[..., 0].astype(np.int32), seg[..., 1].astype(np.int32)
+        return self._camera_renderer.objects(data, camera)
 
     def close(self) -> None:
         self._camera_renderer.close()
