@@ -44,14 +44,14 @@ class FlowConfig:
     diffusion_sample_steps: int = 250  # respaced DDPM sampling steps (model calls)
     beta_start: float = 1e-4  # DDPM linear beta schedule
     beta_end: float = 0.02
-    clip_x0: float = 1.5  # DDPM clips its x0 estimate to [-clip, clip] [normalized units]
+    clip_x0: float = 2.0  # DDPM clips its x0 (displacement) estimate to [-clip, clip] (2: any)
 
 
 @dataclass(frozen=True)
 class TrainConfig:
     """Optimisation (paper Table 5 in the `paper` preset)."""
 
-    steps: int = 3000  # optimizer steps
+    steps: int = 2500  # optimizer steps (cpu: ~1.1 s each at batch 32 on 2 idle cores, ~46 min)
     batch_size: int = 32  # global batch (split across DDP ranks)
     lr: float = 3e-4  # peak learning rate of AdamW
     weight_decay: float = 0.01
@@ -119,7 +119,7 @@ def load_config(path: str | Path) -> FlowGenConfig:
 def preset(name: str) -> FlowGenConfig:
     """`cpu`: 64 px, small DiT, trains on 13 x 30 demos within an hour on 2 cores.
     `paper`: 256 px, DiT 1024 x 24 (~480M parameters with the encoders), paper Table 5.
-    `tiny`: 32 px, DiT 64 x 2, for tests."""
+    `tiny`: 16 px, DiT 256 x 2, for tests."""
     if name == "cpu":
         return FlowGenConfig(preset="cpu")
     if name == "paper":
@@ -141,7 +141,8 @@ def preset(name: str) -> FlowGenConfig:
     if name == "tiny":  # for tests and smoke runs: seconds per hundred steps
         return FlowGenConfig(
             preset="tiny",
-            model=ModelConfig(image_size=32, hidden=64, depth=2, heads=2),
+            # hidden >= 2N: the FM trunk must be able to carry a whole step's 2N coordinates
+            model=ModelConfig(image_size=16, hidden=256, depth=2, heads=4),
             train=TrainConfig(steps=100, batch_size=8, lr=1e-3, warmup_steps=10, ema_decay=0.99),
         )
     raise ValueError(f"unknown preset {name!r}; expected 'cpu', 'paper' or 'tiny'")

@@ -4,8 +4,9 @@ One token per point with H×2 channels (its trajectory), no positional embedding
 are a set), c = emb(t) + y(I, G). DDPM with a linear beta schedule over
 `diffusion_train_steps` (1000) steps, epsilon prediction, sampled with
 `diffusion_sample_steps` (250) evenly respaced steps (ancestral sampling with the posterior
-variance of the respaced chain). Step 0 is the query grid: it replaces the noisy step 0 at
-every timestep in training and sampling and is excluded from the loss.
+variance of the respaced chain). The sample is the flow relative to its query, Ξ_h − Ξ_0.
+Step 0 is the query grid (zero displacement): it replaces the noisy step 0 at every timestep
+in training and sampling and is excluded from the loss, so it equals the query exactly.
 """
 
 from __future__ import annotations
@@ -49,18 +50,18 @@ class Track2ActDiffusion(FlowModel):
         return tokens.reshape(b, n, self.horizon, 2).permute(0, 2, 1, 3)
 
     def eps(self, ctx, x_t, t):
-        """x_t (B, H, N, 2) with step 0 = query; t (B,) training timesteps -> ε̂ (B, H, N, 2)."""
+        """x_t (B, H, N, 2) displacements, step 0 = 0; t (B,) timesteps -> ε̂ (B, H, N, 2)."""
         cond = ctx + self.time_embed(t.float())  # (B, d)
         return self.from_tokens(self.trunk(self.to_tokens(x_t), cond))
 
     def loss(self, batch: dict) -> torch.Tensor:
-        x0 = batch["tracks"]  # (B, H, N, 2)
+        x0 = batch["tracks"] - batch["query"][:, None]  # (B, H, N, 2) displacements
         b = x0.shape[0]
         t = torch.randint(0, self.cfg.flow.diffusion_train_steps, (b,), device=x0.device)
         abar = self.alphas_cumprod[t].view(b, 1, 1, 1)
         noise = torch.randn_like(x0)
         x_t = abar.sqrt() * x0 + (1 - abar).sqrt() * noise
-        x_t[:, 0] = batch["query"]
+        x_t[:, 0] = 0.0
         pred = self.eps(self.context(batch), x_t, t)
         return F.mse_loss(pred[:, 1:], noise[:, 1:])
 
@@ -78,7 +79,7 @@ class Track2ActDiffusion(FlowModel):
         abar = abar_all[timesteps]  # (S,)
         abar_prev = np.concatenate([[1.0], abar[:-1]])
         x = torch.randn(b, self.horizon, n, 2, generator=generator, device=device)
-        x[:, 0] = query
+        x[:, 0] = 0.0
         for i in reversed(range(len(timesteps))):
             t = torch.full((b,), int(timesteps[i]), device=device, dtype=torch.long)
             eps = self.eps(ctx, x, t)
@@ -96,8 +97,8 @@ class Track2ActDiffusion(FlowModel):
                 x = mean + var**0.5 * noise
             else:
                 x = mean
-            x[:, 0] = query
-        return x
+            x[:, 0] = 0.0
+        return x + query[:, None]
 
     def model_calls(self) -> int:
         return self.cfg.flow.diffusion_sample_steps

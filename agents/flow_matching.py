@@ -3,8 +3,9 @@ matching from Gaussian noise, integrated with `fm_steps` Euler steps.
 
 Same encoders and trunk as Flow as Flow; tokens are the H steps (2N coordinates each, step
 position embedding), attention is bidirectional, c = emb(I) + emb(G) + emb(t) with the ODE
-time t ∈ [0, 1]. Step 0 is known (the query grid): it is fed clean at every t and left out of
-the loss, so generated flows start exactly at the query.
+time t ∈ [0, 1]. The sample is the flow relative to its query, Ξ_h − Ξ_0 (displacements; the
+static background is then exactly 0). Step 0 is known (zero displacement): it is fed clean at
+every t and left out of the loss, so generated flows start exactly at the query.
 """
 
 from __future__ import annotations
@@ -24,19 +25,19 @@ class FlowMatching(FlowModel):
         super().__init__(cfg, in_dim=n2, out_dim=n2, max_positions=cfg.flow.horizon)
 
     def velocity(self, ctx, x_t, t):
-        """x_t (B, H, N, 2) with step 0 = query; t (B,) -> velocity (B, H, N, 2)."""
+        """x_t (B, H, N, 2) displacements, step 0 = 0; t (B,) -> velocity (B, H, N, 2)."""
         b, h, n, _ = x_t.shape
         cond = ctx + self.time_embed(t * TIME_SCALE)  # (B, d)
         positions = torch.arange(h, device=x_t.device)
         return self.trunk(x_t.reshape(b, h, 2 * n), cond, positions).reshape(b, h, n, 2)
 
     def loss(self, batch: dict) -> torch.Tensor:
-        x1 = batch["tracks"]  # (B, H, N, 2)
+        x1 = batch["tracks"] - batch["query"][:, None]  # (B, H, N, 2) displacements
         noise = torch.randn_like(x1)
         t = torch.rand(x1.shape[0], device=x1.device)  # (B,)
         tt = t.view(-1, 1, 1, 1)
         x_t = (1 - tt) * noise + tt * x1
-        x_t[:, 0] = batch["query"]
+        x_t[:, 0] = 0.0
         pred = self.velocity(self.context(batch), x_t, t)
         return F.mse_loss(pred[:, 1:], (x1 - noise)[:, 1:])
 
@@ -50,12 +51,12 @@ class FlowMatching(FlowModel):
         x = torch.randn(
             b, self.horizon, n, 2, generator=generator, device=query.device, dtype=query.dtype
         )
-        x[:, 0] = query
+        x[:, 0] = 0.0
         for i in range(steps):
             t = torch.full((b,), i / steps, device=query.device)
             x = x + self.velocity(ctx, x, t) / steps
-            x[:, 0] = query
-        return x
+            x[:, 0] = 0.0
+        return x + query[:, None]
 
     def model_calls(self) -> int:
         return self.cfg.flow.fm_steps

@@ -58,7 +58,7 @@ def sample_separated_xy(
     radii_m: Sequence[float],
     x_range_m: Sequence[float],
     y_range_m: Sequence[float],
-    gap_m: float = 0.01,
+    gap_m: float = 0.02,
     max_tries: int = 200,
 ) -> np.ndarray:
     """(n, 2) footprint centres in the rectangle, footprints (radii) at least `gap_m` apart."""
@@ -238,6 +238,8 @@ class PickPlaceSpec:
     held_xy: the held object's reference point (world xy), read before the last two moves:
         the hand is shifted so that this point, not the grasp site, ends over `place_point`.
     place_jitter_m: per-episode horizontal variation of the release point, +- [m].
+    pregrasp_gripper: gripper command while approaching: the hand opens only as wide as the
+        object needs, so that its fingers do not land on a neighbour.
     """
 
     grasp_point: Callable[[], np.ndarray]
@@ -247,6 +249,7 @@ class PickPlaceSpec:
     place_yaw: Callable[[float], float] | None = None
     held_xy: Callable[[], np.ndarray] | None = None
     place_jitter_m: float = 0.01
+    pregrasp_gripper: float = 0.0
 
 
 def pick_place_segments(
@@ -320,11 +323,12 @@ def pick_place_segments(
 
     expert_ref: dict = {}
     segments = [
-        Segment(above_object, 2.5 / speed, gripper=0.0, name="approach"),
+        Segment(above_object, 2.5 / speed, gripper=spec.pregrasp_gripper, name="approach"),
         Segment(None, pause(), name="pause"),
         Segment(at_object, 1.2 / speed, name="descend"),
         Segment(None, 0.8, gripper=1.0, name="close"),
-        Segment(None, 0.3, name="settle_grasp"),
+        # The hand motor closes at 1 rad/s (1.8 s from open to closed): wait for the squeeze.
+        Segment(None, 1.2, name="settle_grasp"),
         Segment(lifted, 1.2 / speed, name="lift"),
         ArcSegment(turned, 3.5 / speed, name="turn", pivot=pivot),
         Segment(None, 0.3 + pause(), name="pause"),
@@ -357,22 +361,30 @@ class Graspable:
     grasp_yaw_offset_rad: hand yaw relative to the prop's yaw (the fingers close across the
         hand's x axis, i.e. along the prop's axis at offset + 90 deg).
     radius_m: footprint radius, for spacing objects on the table [m].
+    width_m: its size across the fingers [m].
     """
 
     label: str
     grasp_height_m: float
     grasp_yaw_offset_rad: float
     radius_m: float
+    width_m: float
+
+    @property
+    def pregrasp_gripper(self) -> float:
+        """Gripper command that leaves ~3.5 cm of play around the object (0 = fully open)."""
+        return float(np.clip(1.0 - (self.width_m + 0.035) / OPEN_GAP_M, 0.0, 0.5))
 
 
+OPEN_GAP_M = 0.125  # finger-pad gap of the open hand [m]
 GRASPABLES: dict[str, Graspable] = {
-    "can": Graspable("the can", 0.075, 0.0, 0.035),
-    "snack_box": Graspable("the snack box", 0.11, np.pi / 2, 0.06),
-    "sponge": Graspable("the sponge", 0.018, 0.0, 0.055),
-    "apple": Graspable("the apple", 0.04, 0.0, 0.04),
-    "block": Graspable("the block", 0.0225, 0.0, 0.03),
-    "orange": Graspable("the orange", 0.037, 0.0, 0.038),
-    "lemon": Graspable("the lemon", 0.027, 0.0, 0.038),
+    "can": Graspable("the can", 0.075, 0.0, 0.035, 0.066),
+    "snack_box": Graspable("the snack box", 0.11, np.pi / 2, 0.06, 0.05),
+    "sponge": Graspable("the sponge", 0.018, 0.0, 0.055, 0.065),
+    "apple": Graspable("the apple", 0.04, 0.0, 0.04, 0.08),
+    "block": Graspable("the block", 0.0225, 0.0, 0.03, 0.045),
+    "orange": Graspable("the orange", 0.037, 0.0, 0.038, 0.074),
+    "lemon": Graspable("the lemon", 0.027, 0.0, 0.038, 0.054),
 }
 PARK_XY_M = (-2.5, 0.0)  # where props of the scene that this episode does not use wait [m]
 
@@ -399,19 +411,6 @@ def prefer_base_rotation(env) -> None:
     cost[2] = BASE_YAW_DAMPING
     env.ik.damping_task.set_cost(cost)
 
-
-# ----------------------------------------------------------------------------- cameras
-# The fixed flow camera sits where the head camera was at reset; once the base has turned, the
-# head has swung round and its geoms come to lie around that point, filling the whole image
-# (the real camera never sees its own head). Geom group 5 is not rendered by default.
-HEAD_GEOMS = ("head_pan_body", "head_body", "head_display", "head_rgbd_housing", "torso_body")
-HIDDEN_GEOM_GROUP = 5
-
-
-def hide_head_from_cameras(spec: mujoco.MjSpec) -> None:
-    """Move the head's geoms to a geom group that cameras do not render (they still collide)."""
-    for name in HEAD_GEOMS:
-        spec.geom(name).group = HIDDEN_GEOM_GROUP
 
 
 def scatter_on_table(

@@ -35,7 +35,7 @@ BIN_YAW_RAD = np.pi / 2
 BIN_YAW_JITTER_RAD = np.deg2rad(12.0)
 OBJECTS = ("can", "snack_box", "sponge", "apple", "block")
 N_ON_TABLE = 3
-RELEASE_ABOVE_RIM_M = 0.06  # object bottom above the rim when the hand opens [m]
+RELEASE_ABOVE_RIM_M = -0.08  # object bottom relative to the rim when the hand opens [m]
 
 
 @register_task("BinPicking", max_episode_steps=300)
@@ -50,7 +50,6 @@ class BinPickingEnv(FafEnv):
         pp.prefer_base_rotation(self)
 
     def _build_scene(self, spec: mujoco.MjSpec) -> None:
-        pp.hide_head_from_cameras(spec)
         pp.attach_table(spec)
         self._bin_frame = attach_prop(spec, BIN, [*pp.DEST_XY_M, 0.0])
         for i, name in enumerate(OBJECTS):
@@ -108,6 +107,7 @@ class BinPickingEnv(FafEnv):
         spec = pp.PickPlaceSpec(
             grasp_point=lambda: obj.pos(self.data) + [0.0, 0.0, info.grasp_height_m],
             grasp_yaw=lambda: obj.yaw(self.data) + info.grasp_yaw_offset_rad,
+            pregrasp_gripper=info.pregrasp_gripper,
             place_point=place_point,
             held_xy=lambda: obj.com(self.data)[:2],
         )

@@ -42,7 +42,7 @@ SLOT_JITTER_M = 0.02
 SLOT_YAW_JITTER_RAD = np.deg2rad(8.0)
 OBJECTS = ("can", "snack_box", "sponge", "apple", "block")
 N_ON_TABLE = 3
-RELEASE_ABOVE_RIM_M = 0.06
+RELEASE_ABOVE_RIM_M = -0.08  # object bottom relative to the rim when the hand opens [m]
 
 
 @register_task("BussingTable", max_episode_steps=300)
@@ -63,7 +63,6 @@ class BussingTableEnv(FafEnv):
         self._fingers = pp.finger_geom_ids(model)
 
     def _build_scene(self, spec: mujoco.MjSpec) -> None:
-        pp.hide_head_from_cameras(spec)
         pp.attach_table(spec)
         for receptacle, slot in zip(RECEPTACLES, SLOTS_XY_M):
             attach_prop(spec, receptacle, [*slot, 0.0])
@@ -119,6 +118,7 @@ class BussingTableEnv(FafEnv):
         spec = pp.PickPlaceSpec(
             grasp_point=lambda: obj.pos(self.data) + [0.0, 0.0, info.grasp_height_m],
             grasp_yaw=lambda: obj.yaw(self.data) + info.grasp_yaw_offset_rad,
+            pregrasp_gripper=info.pregrasp_gripper,
             place_point=place_point,
             held_xy=lambda: obj.com(self.data)[:2],
         )

@@ -60,7 +60,6 @@ class PutFruitOnPlateEnv(FafEnv):
         self._fingers = pp.finger_geom_ids(model)
 
     def _build_scene(self, spec: mujoco.MjSpec) -> None:
-        pp.hide_head_from_cameras(spec)
         pp.attach_table(spec)
         attach_prop(spec, STOOL, [*pp.DEST_XY_M, 0.0])
         attach_prop(spec, PLATE, [*pp.DEST_XY_M, STOOL_TOP_Z_M])
@@ -143,6 +142,7 @@ class PutFruitOnPlateEnv(FafEnv):
         spec = pp.PickPlaceSpec(
             grasp_point=lambda: fruit.pos(self.data) + [0.0, 0.0, info.grasp_height_m],
             grasp_yaw=lambda: fruit.yaw(self.data) + info.grasp_yaw_offset_rad,
+            pregrasp_gripper=info.pregrasp_gripper,
             place_point=place_point,
             place_clearance_m=0.06,
             held_xy=lambda: fruit.com(self.data)[:2],

@@ -66,7 +66,6 @@ class StackBlockEnv(FafEnv):
         self._fingers = pp.finger_geom_ids(model)
 
     def _build_scene(self, spec: mujoco.MjSpec) -> None:
-        pp.hide_head_from_cameras(spec)
         pp.attach_table(spec)
         attach_prop(spec, STOOL, [*pp.DEST_XY_M, 0.0])
         attach_prop(spec, BLOCK, [*pp.park_xy(0), 0.0], prefix=PICK_PREFIX, rgba=PICK_RGBA)
@@ -140,6 +139,7 @@ class StackBlockEnv(FafEnv):
         spec = pp.PickPlaceSpec(
             grasp_point=lambda: block.pos(self.data) + [0.0, 0.0, GRASP_HEIGHT_M],
             grasp_yaw=lambda: block.yaw(self.data),
+            pregrasp_gripper=pp.GRASPABLES["block"].pregrasp_gripper,
             place_point=place_point,
             place_clearance_m=0.06,
             place_jitter_m=0.002,

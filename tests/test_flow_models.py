@@ -247,4 +247,4 @@ def test_generation_is_independent_of_batch_composition():
 
 def test_tiny_preset_is_small():
     cfg = replace(preset("tiny"))
-    assert cfg.model.hidden == 64 and cfg.model.image_size == S
+    assert cfg.model.image_size == 16 and cfg.model.hidden >= 2 * N
