@@ -52,6 +52,10 @@ class FlowDemos:
     def __len__(self) -> int:
         return len(self.task)
 
+    def subset(self, index: slice) -> FlowDemos:
+        """The samples of `index` (a slice), as a FlowDemos."""
+        return FlowDemos(**{key: val[index] for key, val in vars(self).items()})
+
 
 def _resize(images: np.ndarray, size: int, mode: str) -> np.ndarray:
     """(M, C, R, R) uint8 -> (M, C, S, S) uint8."""

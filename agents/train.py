@@ -60,10 +60,13 @@ class EMA:
 def _distributed() -> tuple[int, int, int]:
     """(rank, world_size, local_rank); initialises the process group when WORLD_SIZE > 1."""
     world = int(os.environ.get("WORLD_SIZE", "1"))
+    local_rank = int(os.environ.get("LOCAL_RANK", "0"))
     if world > 1 and not dist.is_initialized():
+        if torch.cuda.is_available():
+            torch.cuda.set_device(local_rank)  # NCCL collectives run on this rank's GPU
         dist.init_process_group("nccl" if torch.cuda.is_available() else "gloo")
     rank = dist.get_rank() if world > 1 else 0
-    return rank, world, int(os.environ.get("LOCAL_RANK", "0"))
+    return rank, world, local_rank
 
 
 def _read_log(path: Path, upto_step: int) -> list[dict]:

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from faf_sim.control.ik import IKConfig
 from faf_sim.control.motion import Segment, SegmentPlayer, min_jerk, slerp
 from faf_sim.control.rotations import top_down_grasp_quat
 from faf_sim.envs.expert import SegmentExpert
@@ -395,22 +396,11 @@ def park_xy(index: int) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- control
-# The shared whole-body IK damps base x, y and yaw alike (0.3), so a hand displacement costs
-# ~3x less by translating the base than by turning it (a turn moves the hand r ~ 0.6 m per
-# radian): a target beside the robot makes the base slide sideways instead of turning, and the
-# paper's "rotate the mobile base" never happens. These tasks make turning the cheaper motion.
-BASE_XY_DAMPING = 1.0
-BASE_YAW_DAMPING = 0.15
-
-
-def prefer_base_rotation(env) -> None:
-    """Re-weight the base damping of `env`'s whole-body IK so that the base turns rather than
-    slides to bring a sideways target into the arm's reach."""
-    cost = np.array(env.ik.damping_task.cost, dtype=float)
-    cost[:2] = BASE_XY_DAMPING
-    cost[2] = BASE_YAW_DAMPING
-    env.ik.damping_task.set_cost(cost)
-
+# The default whole-body IK damps base x, y and yaw alike, so a hand displacement costs less by
+# translating the base than by turning it (a turn moves the hand r ~ 0.6 m per radian): a target
+# beside the robot makes the base slide sideways instead of turning, and the paper's "rotate the
+# mobile base" never happens. These tasks make turning the cheaper motion.
+PICK_PLACE_IK = IKConfig(base_damping=1.0, base_yaw_damping=0.15)
 
 
 def scatter_on_table(

@@ -21,12 +21,12 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from faf_sim.tasks import _pick_place as pp
 
 from faf_sim.envs.base_env import FafEnv
 from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
+from faf_sim.tasks import _pick_place as pp
 
 BIN = "bin"
 BIN_INTERIOR_SITE = "bin_interior"
@@ -42,12 +42,13 @@ RELEASE_ABOVE_RIM_M = -0.08  # object bottom relative to the rim when the hand o
 class BinPickingEnv(FafEnv):
     """Put <object> in the bin (see the module docstring)."""
 
+    ik_config = pp.PICK_PLACE_IK  # turn the base rather than slide it
+
     head_pan_rad = pp.HEAD_PAN_RAD
     head_tilt_rad = pp.HEAD_TILT_RAD
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        pp.prefer_base_rotation(self)
 
     def _build_scene(self, spec: mujoco.MjSpec) -> None:
         pp.attach_table(spec)

@@ -22,12 +22,12 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from faf_sim.tasks import _pick_place as pp
 
 from faf_sim.envs.base_env import FafEnv
 from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
+from faf_sim.tasks import _pick_place as pp
 
 BIN = "bin"
 BOX = "cardboard_box"
@@ -49,12 +49,13 @@ RELEASE_ABOVE_RIM_M = -0.08  # object bottom relative to the rim when the hand o
 class BussingTableEnv(FafEnv):
     """Put <object> in <the bin / the cardboard box> (see the module docstring)."""
 
+    ik_config = pp.PICK_PLACE_IK  # turn the base rather than slide it
+
     head_pan_rad = -0.65
     head_tilt_rad = pp.HEAD_TILT_RAD
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        pp.prefer_base_rotation(self)
         model = self.model
         self._objects = {n: pp.FreeBody(model, n, f"{n}_free") for n in OBJECTS}
         self._bodies = {r: model.body(r).id for r in RECEPTACLES}

@@ -16,38 +16,38 @@ rest and no robot geom touching the shelf or bin.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import mujoco
 import numpy as np
-from faf_sim.tasks._articulated import (
-    FINGERTIP_OFFSET_M,
-    StagedExpert,
-    Wait,
-    body_geoms,
-    hand_quat,
-    place_grasp_site_at,
-    place_robot,
-    robot_touches,
-    settled_drive_s,
-)
 
-from faf_sim.control.motion import Segment
-from faf_sim.control.rotations import mat_from_quat, yaw_quat
-from faf_sim.envs.base_env import FafEnv
 from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
+from faf_sim.tasks._articulated import (
+    PropLayout,
+    SlidingFrontEnv,
+    StagedExpert,
+    hand_quat,
+    joint_at,
+    place_robot,
+    pressed_front_case,
+    push_front_expert,
+)
 
 SHELF = "shelf"
 BIN_SLIDE = "shelf_storage_bin_slide"
 
 SHELF_X_M = 1.3  # nominal place of the shelf's centre on the floor
-SHELF_X_RANGE_M = 0.05
-SHELF_Y_RANGE_M = 0.15
-SHELF_YAW_RANGE_RAD = np.deg2rad(12.0)
-OPEN_RANGE_M = (0.12, 0.28)
+LAYOUT = PropLayout(
+    body=SHELF,
+    joint=BIN_SLIDE,
+    pos_m=(SHELF_X_M, 0.0, 0.0),
+    x_range_m=0.05,
+    y_range_m=0.15,
+    yaw_range_rad=np.deg2rad(12.0),
+    open_range=(0.12, 0.28),
+)
 ROBOT_RIGHT_OF_SHELF_M = 0.3  # robot start to the shelf's left (+y), +-10 cm
 
 # Bin front wall, in the shelf frame with the bin in: its face [m] and the pushing height.
@@ -61,105 +61,52 @@ AT_REST_M_S = 0.01
 
 
 @register_task("PushBinIntoShelf", max_episode_steps=300)
-class PushBinIntoShelfEnv(FafEnv):
+class PushBinIntoShelfEnv(SlidingFrontEnv):
     """Push the storage bin into the shelf (see the module docstring)."""
 
     head_pan_rad = -0.35
     head_tilt_rad = -0.55
+    prop_layout = LAYOUT
+    front_face_x_m = FRONT_FACE_X_M
+    front_z_m = FRONT_Z_M
 
     def _build_scene(self, spec: mujoco.MjSpec) -> None:
         attach_prop(spec, SHELF, pos=[SHELF_X_M, 0, 0])
 
     def _initialize_episode(self, rng: np.random.Generator, options: dict[str, Any]) -> None:
-        m = self.model
-        self._shelf_id = m.body(SHELF).id
-        self._shelf_geoms = body_geoms(m, self._shelf_id)
-        self._slide_qpos = m.jnt_qposadr[m.joint(BIN_SLIDE).id]
-        self._slide_dof = m.jnt_dofadr[m.joint(BIN_SLIDE).id]
-        self.shelf_yaw_rad = rng.uniform(-SHELF_YAW_RANGE_RAD, SHELF_YAW_RANGE_RAD)
-        m.body_pos[self._shelf_id] = [
-            SHELF_X_M + rng.uniform(-SHELF_X_RANGE_M, SHELF_X_RANGE_M),
-            rng.uniform(-SHELF_Y_RANGE_M, SHELF_Y_RANGE_M),
-            0.0,
-        ]
-        m.body_quat[self._shelf_id] = yaw_quat(self.shelf_yaw_rad)
-        self.open_m = rng.uniform(*OPEN_RANGE_M)
-        self.data.qpos[self._slide_qpos] = self.open_m
-        front_x_m = self._front_point(self.open_m, 0.15, 0.0)[0]
-        front_x_m = min(front_x_m, self._front_point(self.open_m, -0.15, 0.0)[0])
+        self._place_prop(rng)
+        front_x_m = self.front_point(self.open_at_reset, 0.15, 0.0)[0]
+        front_x_m = min(front_x_m, self.front_point(self.open_at_reset, -0.15, 0.0)[0])
         # The shelf stands to the robot's front-right, where the arm (on the left of the base)
         # does not hide the bin from the head camera.
-        place_robot(self, rng, front_x_m, m.body_pos[self._shelf_id][1] + ROBOT_RIGHT_OF_SHELF_M)
+        shelf_y_m = self.model.body_pos[self.prop.body_id][1]
+        place_robot(self, rng, front_x_m, shelf_y_m + ROBOT_RIGHT_OF_SHELF_M)
 
     def instruction(self) -> str:
         return "Close drawer"
 
     def _evaluate(self) -> dict[str, Any]:
-        opening = float(self.data.qpos[self._slide_qpos])
-        speed = abs(float(self.data.qvel[self._slide_dof]))
-        touching = robot_touches(self, self._shelf_geoms)
+        shut = self.shut_check(CLOSED_M, AT_REST_M_S)
         return {
-            "success": bool(opening < CLOSED_M and speed < AT_REST_M_S and not touching),
-            "bin_out_m": opening,
-            "bin_speed_m_s": speed,
-            "robot_touches_shelf": bool(touching),
+            "success": shut.success,
+            "bin_out_m": shut.value,
+            "bin_speed_m_s": shut.speed,
+            "robot_touches_shelf": shut.touching,
         }
-
-    # ------------------------------------------------------------------ expert
-    def _front_point(self, opening_m: float, y_m: float, out_m: float) -> np.ndarray:
-        """World point on the bin front at `opening_m`, `y_m` along it, `out_m` in front."""
-        R = mat_from_quat(self.model.body_quat[self._shelf_id])
-        local = np.array([FRONT_FACE_X_M - opening_m - out_m, y_m, FRONT_Z_M])
-        return self.model.body_pos[self._shelf_id] + R @ local
 
     def make_expert(self, rng: np.random.Generator) -> StagedExpert:
         slow = 1.0 / rng.uniform(0.8, 1.2)
         y = rng.uniform(-PUSH_Y_RANGE_M, PUSH_Y_RANGE_M)
-        quat = hand_quat(self.shelf_yaw_rad + rng.uniform(-0.1, 0.1),
+        quat = hand_quat(self.prop_yaw_rad + rng.uniform(-0.1, 0.1),
                          TOOL_PITCH_RAD + rng.uniform(-0.1, 0.1))
-        approach = mat_from_quat(quat)[:, 2]
+        names = ("reach the bin", "push the bin in")
+        return push_front_expert(self, rng, slow, y, quat, min_push_s=2.5, names=names)
 
-        def tip_pose(point: np.ndarray) -> np.ndarray:
-            return np.concatenate([point - FINGERTIP_OFFSET_M * approach, quat])
-
-        standoff = self._front_point(self.open_m, y, rng.uniform(0.08, 0.12))
-        standoff[2] += rng.uniform(-0.01, 0.02)
-        contact = self._front_point(self.open_m, y, 0.01)
-        pushed = self._front_point(-rng.uniform(0.015, 0.025), y, 0.0)
-        backed = self._front_point(0.0, y, rng.uniform(0.08, 0.12))
-        push_s = max(2.5, (self.open_m + 0.02) / 0.07)
-        expert = StagedExpert(self, [])
-        expert._stages = [
-            Segment(tip_pose(standoff), settled_drive_s(self, standoff) * slow, gripper=1.0,
-                    name="reach the bin"),
-            Wait(expert.ee_reached(0.015), 4.0, name="wait for the base"),
-            Segment(tip_pose(contact), 1.0 * slow, name="touch the front"),
-            Segment(tip_pose(pushed), push_s * slow, name="push the bin in"),
-            Segment(None, rng.uniform(0.2, 0.5), name="pause"),
-            Segment(tip_pose(backed), 1.5 * slow, name="back off"),
-            Segment(None, 1.0, name="hold"),
-        ]
-        return expert
-
-    # ------------------------------------------------------------------ test states
     def state_cases(self) -> list[StateCase]:
-        def set_opening(opening_m: float) -> Callable[[FafEnv], None]:
-            def apply(env: FafEnv) -> None:
-                env.data.qpos[env._slide_qpos] = opening_m
-                env.data.qvel[env._slide_dof] = 0.0
-
-            return apply
-
-        def pressed_shut(env: FafEnv) -> None:
-            set_opening(0.0)(env)
-            quat = hand_quat(env.shelf_yaw_rad, TOOL_PITCH_RAD)
-            approach = mat_from_quat(quat)[:, 2]
-            tip = env._front_point(0.0, 0.0, -0.003)
-            place_grasp_site_at(env, tip - FINGERTIP_OFFSET_M * approach, quat)
-
         return [
-            StateCase("bin in its slot, hand away", True, set_opening(0.003)),
-            StateCase("bin 1 cm short of its slot", False, set_opening(CLOSED_M + 0.01)),
-            StateCase("bin half out", False, set_opening(0.14)),
-            StateCase("bin in but the hand still on it", False, pressed_shut),
+            StateCase("bin in its slot, hand away", True, joint_at(0.003)),
+            StateCase("bin 1 cm short of its slot", False, joint_at(CLOSED_M + 0.01)),
+            StateCase("bin half out", False, joint_at(0.14)),
+            StateCase("bin in but the hand still on it", False,
+                      pressed_front_case(0.0, TOOL_PITCH_RAD)),
         ]

@@ -17,11 +17,18 @@ robot geom touching it.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import mujoco
 import numpy as np
+
+from faf_sim.control.motion import Segment
+from faf_sim.control.rotations import mat_from_quat, quat_mul, yaw_quat
+from faf_sim.envs.base_env import FafEnv
+from faf_sim.envs.state_case import StateCase
+from faf_sim.registry import register_task
+from faf_sim.scene.props import attach_prop
 from faf_sim.tasks._articulated import (
     FINGERTIP_OFFSET_M,
     TABLE_NEAR_EDGE_X_M,
@@ -34,13 +41,6 @@ from faf_sim.tasks._articulated import (
     robot_touches,
     settled_drive_s,
 )
-
-from faf_sim.control.motion import Segment
-from faf_sim.control.rotations import mat_from_quat, quat_mul, yaw_quat
-from faf_sim.envs.base_env import FafEnv
-from faf_sim.envs.state_case import StateCase
-from faf_sim.registry import register_task
-from faf_sim.scene.props import attach_prop
 
 CHAIR = "chair"
 CHAIR_FREE = "chair_free"
@@ -67,12 +67,13 @@ PUSH_LEAD_M = 0.04  # the hand's target runs this far ahead of the backrest
 
 class PushChairExpert(StagedExpert):
     """Plays its stages, but steers the push itself: each step, it aims the hand a little
-    past the backrest at a point shifted along it against the chair's heading error."""
+    past the backrest at a point shifted along it against the chair's heading error. Once
+    the chair is in, it plays `retreat` before any stages left."""
 
-    def __init__(self, env: PushChairEnv, stages: list, push_after: int, retreat: list):
-        super().__init__(env, stages)
+    def __init__(self, env: PushChairEnv, retreat: Sequence[Segment | Wait], push_after: int = 0):
+        super().__init__(env)
         self._push_after = push_after  # stages left when the push starts
-        self._retreat = retreat
+        self._retreat = list(retreat)
         self._pushing = False
         self._push_steps = 0
 
@@ -88,7 +89,7 @@ class PushChairExpert(StagedExpert):
                 self._push_after = -1
                 # Restart the player from the hand's last target, then retreat.
                 self.player = type(self.player)(self.last_action[:7], 1.0, env.control_dt)
-                self._stages = list(self._retreat) + self._stages
+                self._stages = self._retreat + self._stages
             else:
                 self.stage_name = "push the chair"
                 self.last_action = np.concatenate([env.push_target(), [1.0]]).astype(np.float32)
@@ -188,20 +189,20 @@ class PushChairEnv(FafEnv):
             return np.concatenate([point - FINGERTIP_OFFSET_M * approach, quat])
 
         standoff = self._backrest_point(rng.uniform(-0.02, 0.02), rng.uniform(0.08, 0.12))
-        expert = PushChairExpert(self, [], push_after=0, retreat=[])
-        expert._stages = [
-            Segment(tip_pose(standoff), settled_drive_s(self, standoff) * slow, gripper=1.0,
-                    name="reach the backrest"),
-            Wait(expert.ee_reached(0.015), 4.0, name="wait for the base"),
-            Segment(lambda: tip_pose(self._backrest_point(0.0, 0.01)), 1.0 * slow,
-                    name="touch the backrest"),
-        ]
-        expert._retreat = [
+        retreat = [
             Segment(None, rng.uniform(0.2, 0.5), name="pause"),
             Segment(lambda: tip_pose(self._backrest_point(0.0, 0.15)), 1.5 * slow,
                     name="back off"),
             Segment(None, 1.0, name="hold"),
         ]
+        expert = PushChairExpert(self, retreat)
+        expert.plan([
+            Segment(tip_pose(standoff), settled_drive_s(self, standoff) * slow, gripper=1.0,
+                    name="reach the backrest"),
+            Wait(expert.ee_reached(0.015), 4.0, name="wait for the base"),
+            Segment(lambda: tip_pose(self._backrest_point(0.0, 0.01)), 1.0 * slow,
+                    name="touch the backrest"),
+        ])
         return expert
 
     # ------------------------------------------------------------------ test states

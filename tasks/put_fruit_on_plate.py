@@ -23,12 +23,12 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from faf_sim.tasks import _pick_place as pp
 
 from faf_sim.envs.base_env import FafEnv
 from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
+from faf_sim.tasks import _pick_place as pp
 
 STOOL = "stool"
 STOOL_TOP_Z_M = 0.4
@@ -47,12 +47,13 @@ RELEASE_GAP_M = 0.012  # fruit bottom above the plate surface when the hand open
 class PutFruitOnPlateEnv(FafEnv):
     """Put <fruit> on the plate (see the module docstring)."""
 
+    ik_config = pp.PICK_PLACE_IK  # turn the base rather than slide it
+
     head_pan_rad = pp.HEAD_PAN_RAD
     head_tilt_rad = pp.HEAD_TILT_RAD
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        pp.prefer_base_rotation(self)
         model = self.model
         self._fruits = {n: pp.FreeBody(model, n, f"{n}_free") for n in FRUITS}
         self._plate = pp.FreeBody(model, PLATE, PLATE_FREE)

@@ -12,6 +12,7 @@ import h5py
 import numpy as np
 import pytest
 import torch
+
 from faf_sim.agents.checkpoint import CHECKPOINT_NAME, load_run
 from faf_sim.agents.config import preset, with_method
 from faf_sim.agents.evaluate import predict, score
@@ -25,7 +26,6 @@ from faf_sim.agents.flow_dataset import (
 from faf_sim.agents.models import build_model
 from faf_sim.agents.synthetic_data import write_task_file
 from faf_sim.agents.train import EMA, lr_factor, train
-
 from faf_sim.cli import main
 from faf_sim.eval.flow_metrics import static_flow
 

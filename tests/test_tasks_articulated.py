@@ -1,12 +1,13 @@
-"""The pushing and articulated tasks: API, determinism, success checks and their experts."""
+"""The pushing and articulated tasks: their experts succeed, and a reset is no success.
+
+The generic checks (env checker, determinism, randomized starts, state cases, instructions)
+run for every registered task in tests/test_tasks.py.
+"""
 
 from __future__ import annotations
 
 import gymnasium as gym
-import mujoco
-import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 import faf_sim  # noqa: F401
 from faf_sim.registry import make_expert, register_all
@@ -30,63 +31,11 @@ def make(name: str, **kwargs):
 
 
 @pytest.mark.parametrize("name", TASKS)
-def test_check_env(name):
-    env = make(name)
-    check_env(env.unwrapped, skip_render_check=True)
-    env.close()
-
-
-def rollout_states(name: str, seed: int, steps: int = 20) -> np.ndarray:
-    env = make(name)
-    env.reset(seed=seed)
-    env.action_space.seed(seed)
-    states = [env.unwrapped.get_state()]
-    for _ in range(steps):
-        env.step(env.action_space.sample())
-        states.append(env.unwrapped.get_state())
-    env.close()
-    return np.array(states)
-
-
-@pytest.mark.parametrize("name", TASKS)
-def test_same_seed_same_states(name):
-    assert np.array_equal(rollout_states(name, 7), rollout_states(name, 7))
-
-
-@pytest.mark.parametrize("name", TASKS)
-def test_seeds_randomize_the_initial_state(name):
-    env = make(name)
-    initial = []
-    for seed in range(3):
-        env.reset(seed=seed)
-        u = env.unwrapped
-        initial.append(np.concatenate([u.get_state(), u.model.body_pos.ravel()]))
-    env.close()
-    for i in range(3):
-        for j in range(i):
-            assert not np.allclose(initial[i], initial[j])
-
-
-@pytest.mark.parametrize("name", TASKS)
-def test_instruction_in_reset_info(name):
+def test_reset_info_has_the_instruction_and_no_success(name):
     env = make(name)
     _, info = env.reset(seed=0)
     assert info["instruction"] == env.unwrapped.instruction() != ""
     assert info["success"] is False
-    env.close()
-
-
-@pytest.mark.parametrize("name", TASKS)
-def test_state_cases(name):
-    env = make(name)
-    cases = env.unwrapped.state_cases()
-    assert sum(c.success for c in cases) >= 1 and sum(not c.success for c in cases) >= 2
-    for case in cases:
-        env.reset(seed=0)
-        case.apply(env.unwrapped)
-        mujoco.mj_forward(env.unwrapped.model, env.unwrapped.data)
-        result = env.unwrapped._evaluate()
-        assert result["success"] is case.success, (case.name, result)
     env.close()
 
 

@@ -1,12 +1,14 @@
-"""StackCup, WaterPlant and TakeTowel: API, determinism, success checks and their experts."""
+"""StackCup and WaterPlant: their instructions, the pour timer and their experts.
+
+The generic checks (env checker, determinism, randomized starts, state cases) run for every
+registered task in tests/test_tasks.py.
+"""
 
 from __future__ import annotations
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 import faf_sim  # noqa: F401
 from faf_sim.registry import make_expert, register_all
@@ -22,53 +24,10 @@ def make(name: str, **kwargs):
 
 
 @pytest.mark.parametrize("name", TASKS)
-def test_check_env(name):
-    env = make(name)
-    check_env(env.unwrapped, skip_render_check=True)
-    env.close()
-
-
-def rollout_states(name: str, seed: int, steps: int = 20) -> np.ndarray:
-    env = make(name)
-    env.reset(seed=seed)
-    env.action_space.seed(seed)
-    states = [env.unwrapped.get_state()]
-    for _ in range(steps):
-        env.step(env.action_space.sample())
-        states.append(env.unwrapped.get_state())
-    env.close()
-    return np.array(states)
-
-
-@pytest.mark.parametrize("name", TASKS)
-def test_same_seed_same_states(name):
-    assert np.array_equal(rollout_states(name, 7), rollout_states(name, 7))
-
-
-@pytest.mark.parametrize("name", TASKS)
-def test_seeds_randomize_the_initial_state(name):
-    env = make(name)
-    initial = []
-    for seed in range(3):
-        env.reset(seed=seed)
-        initial.append(env.unwrapped.get_state())
-    env.close()
-    for i in range(3):
-        for j in range(i):
-            assert not np.allclose(initial[i], initial[j]), (i, j)
-
-
-@pytest.mark.parametrize("name", TASKS)
-def test_state_cases(name):
+def test_reset_is_no_success(name):
     env = make(name).unwrapped
-    cases = env.state_cases()
-    assert any(c.success for c in cases) and sum(not c.success for c in cases) >= 2
-    for case in cases:
-        env.reset(seed=0)
-        assert not env._evaluate()["success"], "success at reset"
-        case.apply(env)
-        mujoco.mj_forward(env.model, env.data)
-        assert env._evaluate()["success"] == case.success, case.name
+    env.reset(seed=0)
+    assert not env._evaluate()["success"], "success at reset"
     env.close()
 
 

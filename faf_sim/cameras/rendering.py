@@ -35,12 +35,12 @@ class CameraRenderer:
         self.width, self.height = width, height
         self._renderer = mujoco.Renderer(model, height=height, width=width)
         self._model = model
-        # Geom groups 0-4 are drawn (5 is never used); the head group is left out of the
-        # cameras that sit in or behind the robot's head.
+        # MuJoCo's default groups (0-2: world, robot, visuals; 3 holds the props' collision
+        # twins of their visuals and stays hidden) plus the robot's head group, which is left
+        # out of the cameras that sit in or behind the head.
         self._option_all = mujoco.MjvOption()
-        self._option_all.geomgroup[: C.HEAD_GEOM_GROUP + 1] = 1
+        self._option_all.geomgroup[C.HEAD_GEOM_GROUP] = 1
         self._option_no_head = mujoco.MjvOption()
-        self._option_no_head.geomgroup[: C.HEAD_GEOM_GROUP + 1] = 1
         self._option_no_head.geomgroup[C.HEAD_GEOM_GROUP] = 0
         self._no_head_cams = {
             model.camera(name).id

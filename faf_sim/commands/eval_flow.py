@@ -1,4 +1,14 @@
-"""`faf-sim eval-flow`: the paper's Table 1/2 (ADE/FDE/LTDR, inference ms) for trained runs."""
+"""`faf-sim eval-flow`: the paper's Table 1/2 (ADE/FDE/LTDR, inference ms) for trained runs.
+
+The committed results (results/flow_cpu.json and .md) come from, with DATA the collected demos:
+
+    for m in faf fm diffusion; do
+        faf-sim train-flow --method $m --data DATA --preset cpu --out runs/$m; done
+    faf-sim train-flow --method faf --k 0 --data DATA --preset cpu --out runs/faf_k0
+    faf-sim train-flow --method faf --sigma0 0 --data DATA --preset cpu --out runs/faf_sigma0
+    faf-sim eval-flow --runs runs/faf,runs/fm,runs/diffusion,runs/faf_k0,runs/faf_sigma0 \
+        --data DATA --json results/flow_cpu.json
+"""
 
 from __future__ import annotations
 

@@ -47,8 +47,7 @@ def run(args: argparse.Namespace) -> int:
     with h5py.File(task_files(data_dir)[demos.task[i]], "r") as f:
         g = f["data"][demos.demo[i]]
         image, goal = g["obs/head_fixed_rgb"][0], g["goal_rgb"][()]
-    one = demos.__class__(**{k: v[i : i + 1] for k, v in vars(demos).items()})
-    batch = next(batches(one, 1, "cpu"))
+    batch = next(batches(demos.subset(slice(i, i + 1)), 1, "cpu"))
     flows, faf_steps = {}, None
     generator = torch.Generator().manual_seed(0)
     for model, run_cfg in runs:

@@ -25,7 +25,8 @@ class IKConfig:
     position_cost: float = 1.0  # frame task, per metre of error
     orientation_cost: float = 0.5  # frame task, per radian of error
     posture_cost: float = 1e-3  # pull of the arm towards the ready posture
-    base_damping: float = 2.0  # velocity cost of base x/y/yaw (arm joints: arm_damping)
+    base_damping: float = 2.0  # velocity cost of base x/y [per m] (arm joints: arm_damping)
+    base_yaw_damping: float | None = None  # velocity cost of base yaw [per rad]; None: base_damping
     arm_damping: float = 0.02
     lm_damping: float = 1e-3  # Levenberg-Marquardt damping of the frame task
     solver: str = "daqp"
@@ -79,7 +80,8 @@ class WholeBodyIK:
         self.posture_task = mink.PostureTask(self.model, cost=posture_cost)
         self.posture_task.set_target(np.array([C.READY_QPOS[n] for n in C.IK_JOINTS]))
         damping = np.full(self.model.nv, cfg.arm_damping)
-        damping[: len(C.BASE_JOINTS)] = cfg.base_damping
+        damping[:2] = cfg.base_damping
+        damping[2] = cfg.base_damping if cfg.base_yaw_damping is None else cfg.base_yaw_damping
         self.damping_task = mink.DampingTask(self.model, cost=damping)
         self.limits = [
             mink.ConfigurationLimit(self.model),

@@ -17,7 +17,7 @@ from gymnasium import spaces
 from faf_sim.cameras import projection
 from faf_sim.cameras.rendering import CameraRenderer, make_fast
 from faf_sim.control.action_spaces import ActionSpec, make_action_spec
-from faf_sim.control.ik import WholeBodyIK, quat_angle
+from faf_sim.control.ik import IKConfig, WholeBodyIK, quat_angle
 from faf_sim.envs.state_case import StateCase
 from faf_sim.robot import constants as C
 from faf_sim.robot.state import RobotIndex
@@ -66,6 +66,7 @@ class FafEnv(gym.Env):
     head_tilt_rad: float = -0.6
     control_dt: float = 0.1  # policy period [s]
     settle_time_s: float = 0.3  # physics run at reset so that props come to rest
+    ik_config: IKConfig | None = None  # whole-body IK weights; None: IKConfig()
 
     def __init__(
         self,
@@ -104,7 +105,7 @@ class FafEnv(gym.Env):
         self._head_fixed_id = self.model.camera(C.FIXED_CAMERA).id
         self._head_sensor_id = self.model.camera(C.HEAD_CAMERA).id
 
-        self.ik = WholeBodyIK()
+        self.ik = WholeBodyIK(self.ik_config)
         self.action_spec: ActionSpec = make_action_spec(control_mode)
         self.action_space = self.action_spec.space
         self.observation_space = self._make_observation_space()

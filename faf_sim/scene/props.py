@@ -83,7 +83,7 @@ PROPS: dict[str, PropSpec] = {
               sites=("potted_plant_soil",)),
         _spec("mug_stand", True, "towel / mug stand, 0.44 m post with two arms", 1.07,
               sites=("mug_stand_arm0_mid", "mug_stand_arm1_mid")),
-        _spec("towel", False, "deformable hand towel 0.3 x 0.2 m (flex, 13 x 5 vertices)", 0.06,
+        _spec("towel", False, "deformable hand towel 0.3 x 0.2 m (flex, 13 x 3 vertices)", 0.06,
               deformable=True),
         _spec("block", True, "toy block, 4.5 cm cube", 0.06, sites=("block_top",)),
         _spec("cup", True, "nestable plastic cup, 8 cm tall, 7 cm top", 0.027,

@@ -1,5 +1,5 @@
 <mujoco model="towel">
-  <!-- Hand towel, 0.3 x 0.2 m deformable cloth (flexcomp grid 13 x 5 vertices, inextensible edges), 0.06 kg. Lies flat in the x-y plane at z = 0.004. -->
+  <!-- Hand towel, 0.3 x 0.2 m deformable cloth (flexcomp grid 13 x 3 vertices, inextensible edges), 0.06 kg. Lies flat in the x-y plane at z = 0.004. -->
   <compiler angle="radian"/>
 
   <default>
@@ -19,7 +19,7 @@
 
   <worldbody>
     <body name="towel" childclass="towel">
-      <flexcomp name="towel_cloth" type="grid" dim="2" count="13 5 1" spacing="0.025 0.05 0.01" pos="0 0 0.004" radius="0.004" mass="0.06" material="towel_cloth">
+      <flexcomp name="towel_cloth" type="grid" dim="2" count="13 3 1" spacing="0.025 0.1 0.01" pos="0 0 0.004" radius="0.004" mass="0.06" material="towel_cloth">
         <edge equality="true" damping="0.002"/>
         <contact selfcollide="none" condim="3" friction="1 0.005 0.0001" solref="0.01 1"/>
       </flexcomp>
