@@ -1,29 +1,13 @@
-"""TakeTowel: take a deformable towel off a mug stand's arm without snagging it on the stand."""
+"""TakeTowel: take a deformable towel off a mug stand's arm without snagging it on the stand.
 
-from __future__ import annotations
-
-from typing import Any
-
-import mujoco
-import numpy as np
-
-from faf_sim.control.motion import Segment
-from faf_sim.control.rotations import front_grasp_quat, yaw_quat
-from faf_sim.envs.base_env import FafEnv
-from faf_sim.envs.expert import SegmentExpert
-from faf_sim.envs.state_case import StateCase
-from faf_sim.registry import register_task
-from faf_sim.robot import constants as C
-from faf_sim.scene.props import attach_prop, drape_towel, towel_hang_pose
-
-__doc__ += """
 Task description:
-    A hand towel (a MuJoCo flex cloth) hangs folded over one arm of a mug
-    stand on the floor in front of the robot; that arm points roughly back at the robot. The
-    expert pinches both hanging halves together at their hem corner nearest the arm's end
-    (fingers tilted down, closing across the two layers), slides the towel out along the arm
-    until it has passed the end knob, backing the base up, then lifts it clear of the stand. Pulling it sideways instead wraps the towel
-    around the arm (the pinch closes a loop around it) and drags the stand.
+    A hand towel (a MuJoCo flex cloth) hangs folded over one arm of a mug stand on the floor
+    in front of the robot; that arm points roughly back at the robot. The expert pinches both
+    hanging halves together at their hem corner nearest the arm's end (fingers tilted down,
+    closing across the two layers), then draws the towel up and out along the arm so that its
+    fold slides off the arm's end and over the knob, backing the base up, and holds it clear
+    of the stand. Pulling it sideways instead would drag the stand: the pinch closes a loop
+    of towel around the arm.
 
 Randomizations:
     - which arm holds the towel (the +y arm at 0.38 m or the -y arm at 0.32 m) and where along
@@ -41,6 +25,22 @@ Success conditions (physical state only):
       lowest vertex > 5 cm;
     - the stand upright: its axis within 10 deg of vertical.
 """
+
+from __future__ import annotations
+
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from faf_sim.control.motion import Segment
+from faf_sim.control.rotations import front_grasp_quat, yaw_quat
+from faf_sim.envs.base_env import FafEnv
+from faf_sim.envs.expert import SegmentExpert
+from faf_sim.envs.state_case import StateCase
+from faf_sim.registry import register_task
+from faf_sim.robot import constants as C
+from faf_sim.scene.props import attach_prop, drape_towel, towel_hang_pose
 
 # MJCF names.
 STAND = "mug_stand"
@@ -72,8 +72,8 @@ PINCH_PITCH_RAD = 0.8  # fingers tilted down; they close horizontally, across bo
 PINCH_INSET_M = (0.03, 0.045)  # fingertips this far inside the towel's end edge
 PINCH_ABOVE_HEM_M = (0.035, 0.05)
 PREGRASP_BACK_M = 0.1
-SLIDE_M = (0.26, 0.3)  # along the arm, past its end
-ARM_RISE_RAD = 0.15  # the arms tilt up towards their ends
+PULL_OUT_M = (0.32, 0.4)  # along the arm, past its end
+PULL_UP_M = (0.22, 0.28)
 WAYPOINT_BACK_M = 0.15  # beyond the pre-grasp, towards the robot
 WAYPOINT_UP_M = 0.06
 
@@ -235,13 +235,11 @@ class TakeTowelEnv(FafEnv):
         s = rng.uniform(0.8, 1.2)
         inset_m = rng.uniform(*PINCH_INSET_M)
         above_m = rng.uniform(*PINCH_ABOVE_HEM_M)
-        # Slide the pinched towel along the arm (rising with it) until its far edge has passed
-        # the end knob, staying below the arm: pinching both layers closes a loop around the
-        # arm, and lifting the loop early would hang the stand on it. Then lift it clear.
-        slide_m = rng.uniform(*SLIDE_M)
-        slide_rise_m = slide_m * np.tan(ARM_RISE_RAD) + rng.uniform(0.0, 0.03)
-        clear_out_m = rng.uniform(0.06, 0.1)
-        clear_up_m = rng.uniform(0.15, 0.22)
+        # Draw the pinched towel out along the arm and up, so that its fold slides along the
+        # arm and off its end (pinching both layers closes a loop around the arm: pulling
+        # sideways would drag the stand).
+        out_m = rng.uniform(*PULL_OUT_M)
+        up_m = rng.uniform(*PULL_UP_M)
 
         def quat() -> np.ndarray:
             out = self._arm_out_dir()
@@ -277,8 +275,8 @@ class TakeTowelEnv(FafEnv):
             Segment(pinch, 1.5 / s, name="fingers around both layers"),
             Segment(None, 1.0, gripper=1.0, name="pinch"),
             Segment(None, rng.uniform(0.2, 0.4), name="settle"),
-            Segment(pull(slide_m, slide_rise_m), 3.0 / s, name="slide along the arm"),
-            Segment(pull(clear_out_m, clear_up_m), 2.0 / s, name="lift clear of the arm's end"),
+            Segment(pull(0.5 * out_m, 0.6 * up_m), 2.5 / s, name="draw out along the arm"),
+            Segment(pull(0.5 * out_m, 0.4 * up_m), 2.5 / s, name="off the arm's end"),
             Segment(None, 1.5, name="hold"),
         ]
         return SegmentExpert(self, segments)

@@ -26,12 +26,12 @@
       <geom name="mug_stand_post" class="collision" type="cylinder" size="0.012" fromto="0 0 0.02 0 0 0.44" mass="0.12"/>
       <geom name="mug_stand_finial" class="visual" type="sphere" size="0.017" pos="0 0 0.445" material="mug_stand_wood"/>
       <geom name="mug_stand_arm0_visual" class="visual" type="capsule" size="0.012" fromto="0 0.01 0.38 0 0.2373 0.4159" material="mug_stand_wood"/>
-      <geom name="mug_stand_arm0" class="collision" type="capsule" size="0.012" fromto="0 0.01 0.38 0 0.2373 0.4159" mass="0.03" friction="0.8 0.01 0.0001"/>
+      <geom name="mug_stand_arm0" class="collision" type="capsule" size="0.012" fromto="0 0.01 0.38 0 0.2373 0.4159" mass="0.03" friction="0.4 0.01 0.0001"/>
       <geom name="mug_stand_knob0_visual" class="visual" type="sphere" size="0.018" pos="0 0.2373 0.4159" material="mug_stand_wood"/>
       <geom name="mug_stand_knob0" class="collision" type="sphere" size="0.018" pos="0 0.2373 0.4159" mass="0.005"/>
       <site name="mug_stand_arm0_mid" type="sphere" pos="0 0.1285 0.3994" size="0.006" rgba="0.2 0.9 0.2 0.3" group="4"/>
       <geom name="mug_stand_arm1_visual" class="visual" type="capsule" size="0.012" fromto="0 -0.01 0.32 0 -0.2373 0.3559" material="mug_stand_wood"/>
-      <geom name="mug_stand_arm1" class="collision" type="capsule" size="0.012" fromto="0 -0.01 0.32 0 -0.2373 0.3559" mass="0.03" friction="0.8 0.01 0.0001"/>
+      <geom name="mug_stand_arm1" class="collision" type="capsule" size="0.012" fromto="0 -0.01 0.32 0 -0.2373 0.3559" mass="0.03" friction="0.4 0.01 0.0001"/>
       <geom name="mug_stand_knob1_visual" class="visual" type="sphere" size="0.018" pos="0 -0.2373 0.3559" material="mug_stand_wood"/>
       <geom name="mug_stand_knob1" class="collision" type="sphere" size="0.018" pos="0 -0.2373 0.3559" mass="0.005"/>
       <site name="mug_stand_arm1_mid" type="sphere" pos="0 -0.1285 0.3394" size="0.006" rgba="0.2 0.9 0.2 0.3" group="4"/>

@@ -21,7 +21,7 @@
     <body name="towel" childclass="towel">
       <flexcomp name="towel_cloth" type="grid" dim="2" count="13 3 1" spacing="0.025 0.1 0.01" pos="0 0 0.004" radius="0.004" mass="0.06" material="towel_cloth">
         <edge equality="true" damping="0.002"/>
-        <contact selfcollide="none" condim="3" friction="1 0.005 0.0001" solref="0.01 1"/>
+        <contact selfcollide="none" condim="3" friction="0.5 0.005 0.0001" solref="0.01 1"/>
       </flexcomp>
     </body>
   </worldbody>
