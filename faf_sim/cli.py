@@ -15,6 +15,7 @@ import sys
 COMMAND_MODULES = (
     "bench",
     "eval",
+    "eval_table",
     "collect",
     "show",
     "train_flow",
