@@ -116,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
         Path(video_dir).mkdir(parents=True, exist_ok=True)
 
     jobs = [(name, seed) for name in names for seed in seeds]
+    commit = git_commit()  # read before the run: the code the episodes ran on
     start = time.perf_counter()
     results = run_episodes(args.policy, jobs, args.workers, video_dir)
     episodes = [r.to_dict() for r in results]
@@ -130,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
         "workers": args.workers,
         "wall_s": time.perf_counter() - start,
         "faf_sim_version": faf_sim.__version__,
-        "git_commit": git_commit(),
+        "git_commit": commit,
         "command_line": shlex.join(sys.argv),
         "args": {k: v for k, v in vars(args).items() if k != "func"},
         "video_dir": video_dir,
