@@ -26,7 +26,12 @@
     <!-- The floor collides with props (contype 1) but not with the robot, whose base rides on
          planar joints above it. -->
     <geom name="floor" type="plane" size="0 0 0.05" material="floor_mat" contype="2"
-          conaffinity="1"/>
+          conaffinity="1" group="3"/>
+    <!-- What the cameras see of the floor: a thin box. llvmpipe draws MuJoCo's plane geoms
+         slowly (~6 ms of a 7 ms 128 px frame); the plane above, in hidden group 3, keeps the
+         contacts. -->
+    <geom name="floor_visual" type="box" size="3.5 3.5 0.005" pos="0 0 -0.005"
+          material="floor_mat" contype="0" conaffinity="0" group="0"/>
     <!-- A 7 x 7 m room: every camera ray ends on a surface, so depth is finite everywhere and
          one render gives both colour and depth. The walls stop props and the robot. -->
     <geom name="wall_front" type="box" size="0.05 3.5 1.25" pos="3.55 0 1.25" material="wall_mat"/>
