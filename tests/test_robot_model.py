@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import mujoco
 import numpy as np
 import pytest
@@ -12,7 +10,8 @@ from urdf_kinematics import UrdfChain
 from faf_sim.robot import constants as C
 from faf_sim.scene.assets import asset_path
 
-URDF = Path(__file__).resolve().parents[2] / "shared" / "reference" / "hsrb4s.urdf"
+# Toyota's HSR-B description (BSD licence, notice inside), kept beside the model it derives.
+URDF = asset_path("hsr", "reference", "hsrb4s.urdf")
 ROBOT_FILES = ("hsr.xml", "scene.xml")
 
 # DESIGN §3, table of the 11 DoF: (range, velocity limit).
