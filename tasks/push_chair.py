@@ -77,6 +77,12 @@ class PushChairExpert(StagedExpert):
         self._pushing = False
         self._push_steps = 0
 
+    @property
+    def done(self) -> bool:
+        # Done only once the push has ended (`_push_after` is then -1) and the retreat played:
+        # while it pushes, the segment player and the stage list are both empty.
+        return self._push_after < 0 and super().done
+
     def act(self, obs: dict | None = None) -> np.ndarray:
         env: PushChairEnv = self.env
         if not self._pushing and self.player.done and len(self._stages) == self._push_after:

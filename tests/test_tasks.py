@@ -3,8 +3,8 @@ registry: a new task file in tasks/ is tested here without touching this file.
 
 Gymnasium's env checker; same seed -> same states; different seeds -> different initial
 states; reset works for many seeds; every hand-made state case gives its expected success;
-benchmark tasks have cases that pass and fail, and an instruction; random actions never give
-NaN.
+benchmark tasks have cases that pass and fail, an instruction and no success at reset; random
+actions never give NaN; every benchmark task's expert succeeds on three seeds and moves the base.
 """
 
 from __future__ import annotations
@@ -16,9 +16,11 @@ import mujoco
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from task_helpers import run_expert
 
 import faf_sim  # noqa: F401  (registers the tasks)
 from faf_sim import registry
+from faf_sim.tracking.episode import RecordConfig
 
 TASKS = registry.tasks()
 BENCHMARK = [name for name, info in TASKS.items() if info.benchmark]
@@ -102,6 +104,7 @@ def test_state_cases_give_their_success(name):
     wrong = []
     for case in u.state_cases():
         env.reset(seed=0)
+        assert not u._evaluate()["success"], "the reset state must not already succeed"
         case.apply(u)
         mujoco.mj_forward(u.model, u.data)
         got = bool(u._evaluate()["success"])
@@ -127,3 +130,30 @@ def test_benchmark_task_has_an_instruction(name):
         _, info = env.reset(seed=seed)
         instruction = info.get("instruction")
         assert isinstance(instruction, str) and instruction.strip(), f"seed {seed}: {instruction!r}"
+
+
+@pytest.mark.parametrize("name", BENCHMARK)
+def test_reset_reports_the_instruction_and_no_success(name):
+    env = shared_env(name)
+    _, info = env.reset(seed=0)
+    assert info["instruction"] == env.unwrapped.instruction()
+    assert info["success"] is False
+
+
+EXPERT_SEEDS = (0, 1, 2)
+
+
+@pytest.mark.parametrize("seed", EXPERT_SEEDS)
+@pytest.mark.parametrize("name", BENCHMARK)
+def test_expert_succeeds_and_moves_the_base(name, seed):
+    info, qpos = run_expert(name, seed)
+    assert info["success"], info
+    # `faf-sim collect` stops an episode a few steps after the expert says it is done: success
+    # must come by then (an expert that says "done" while it still works loses its demos).
+    if info["expert_done_step"] is not None:
+        hold = RecordConfig().hold_steps
+        assert info["steps"] - info["expert_done_step"] <= hold, info
+    # Every task needs the base: to drive up, push, pull back or turn (DESIGN §6).
+    travel_m = np.linalg.norm(qpos[:, :2] - qpos[0, :2], axis=1).max()
+    turn_rad = np.abs(qpos[:, 2] - qpos[0, 2]).max()
+    assert travel_m > 0.05 or turn_rad > np.deg2rad(5.0), (travel_m, turn_rad)

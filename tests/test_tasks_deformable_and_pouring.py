@@ -1,7 +1,7 @@
-"""StackCup and WaterPlant: their instructions, the pour timer and their experts.
+"""StackCup and WaterPlant instructions and pour timer; the base turns in the tasks that say so.
 
-The generic checks (env checker, determinism, randomized starts, state cases) run for every
-registered task in tests/test_tasks.py.
+The generic checks (env checker, determinism, randomized starts, state cases, expert success)
+run for every registered task in tests/test_tasks.py.
 """
 
 from __future__ import annotations
@@ -9,9 +9,10 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from task_helpers import run_expert
 
 import faf_sim  # noqa: F401
-from faf_sim.registry import make_expert, register_all
+from faf_sim.registry import register_all
 
 register_all()
 
@@ -21,14 +22,6 @@ EXPERT_SEEDS = (0, 1, 2)
 
 def make(name: str, **kwargs):
     return gym.make(f"faf_sim/{name}-v0", **kwargs)
-
-
-@pytest.mark.parametrize("name", TASKS)
-def test_reset_is_no_success(name):
-    env = make(name).unwrapped
-    env.reset(seed=0)
-    assert not env._evaluate()["success"], "success at reset"
-    env.close()
 
 
 def test_instructions():
@@ -50,24 +43,13 @@ def test_pour_timer_is_physical_history_cleared_at_reset():
     env.close()
 
 
-def run_expert(name: str, seed: int) -> tuple[dict, np.ndarray]:
-    """The final info of an expert episode and the base yaw at every step [rad]."""
-    env = make(name)
-    obs, info = env.reset(seed=seed)
-    expert = make_expert(env, seed)
-    yaws = [obs["qpos"][2]]
-    for _ in range(env.spec.max_episode_steps):
-        obs, _, terminated, truncated, info = env.step(expert.act(obs))
-        yaws.append(obs["qpos"][2])
-        if info["success"] or terminated or truncated:
-            break
-    env.close()
-    return info, np.array(yaws)
+# Tasks whose paper description says "rotate the mobile base" (to a bin, a plate, the plant, the
+# other cup or the tower): the expert turns the base, not only slides it.
+ROTATING_TASKS = ["BinPicking", "BussingTable", "PutFruitOnPlate", "StackBlock", *TASKS]
 
 
-@pytest.mark.parametrize("seed", EXPERT_SEEDS)
-@pytest.mark.parametrize("name", TASKS)
-def test_expert_succeeds_and_rotates_the_base(name, seed):
-    info, yaws = run_expert(name, seed)
+@pytest.mark.parametrize("name", ROTATING_TASKS)
+def test_expert_rotates_the_base(name):
+    info, qpos = run_expert(name, seed=0)
     assert info["success"], info
-    assert np.ptp(yaws) > np.deg2rad(5.0), "the base should turn from the object to its goal"
+    assert np.ptp(qpos[:, 2]) > np.deg2rad(8.0), "the base should turn from the object to its goal"

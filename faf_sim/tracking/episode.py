@@ -40,7 +40,7 @@ class RecordConfig:
     cameras: tuple[str, ...] = (C.FIXED_CAMERA, C.HAND_CAMERA)
     track: TrackConfig = field(default_factory=TrackConfig)
     post_success_steps: int = 0
-    hold_steps: int = 10
+    hold_steps: int = 60  # 6 s: a released towel or object may take that long to settle
 
     def __post_init__(self):
         if not self.cameras or self.cameras[0] != C.FIXED_CAMERA:
