@@ -1,1 +1,1 @@
-"""TODO"""
+"""Evaluation: rollouts and success statistics, tables, videos, flow metrics, benchmarks."""
