@@ -11,6 +11,7 @@ import numpy as np
 from faf_sim.control.ik import IKConfig
 from faf_sim.control.motion import Segment, SegmentPlayer, min_jerk, slerp
 from faf_sim.control.rotations import top_down_grasp_quat
+from faf_sim.envs.base_env import FafEnv
 from faf_sim.envs.expert import SegmentExpert
 from faf_sim.robot import constants as C
 from faf_sim.scene.props import attach_prop
@@ -401,6 +402,39 @@ def park_xy(index: int) -> np.ndarray:
 # beside the robot makes the base slide sideways instead of turning, and the paper's "rotate the
 # mobile base" never happens. These tasks make turning the cheaper motion.
 PICK_PLACE_IK = IKConfig(base_damping=1.0, base_yaw_damping=0.15)
+
+# Where an object is let go over a receptacle: its bottom this far relative to the rim [m]
+# (below it: released higher, the light sponge tunnelled through the thin bin bottom).
+RELEASE_ABOVE_RIM_M = -0.08
+
+
+class PickPlaceEnv(FafEnv):
+    """What the four pick-and-place tasks share: the base turns (PICK_PLACE_IK) and the head
+    looks at the table and the destination at its front-right."""
+
+    ik_config = PICK_PLACE_IK
+    head_pan_rad = HEAD_PAN_RAD
+    head_tilt_rad = HEAD_TILT_RAD
+
+
+def into_receptacle_spec(
+    env: FafEnv, obj: FreeBody, name: str, site_id: int, rim_z_m: float
+) -> PickPlaceSpec:
+    """Pick the graspable `name` (its FreeBody `obj`) and let it go over the receptacle
+    interior site `site_id`, whose rim is at `rim_z_m`."""
+    info = GRASPABLES[name]
+
+    def place_point() -> np.ndarray:
+        center = env.data.site_xpos[site_id]
+        return np.array([center[0], center[1], rim_z_m + RELEASE_ABOVE_RIM_M + info.grasp_height_m])
+
+    return PickPlaceSpec(
+        grasp_point=lambda: obj.pos(env.data) + [0.0, 0.0, info.grasp_height_m],
+        grasp_yaw=lambda: obj.yaw(env.data) + info.grasp_yaw_offset_rad,
+        pregrasp_gripper=info.pregrasp_gripper,
+        place_point=place_point,
+        held_xy=lambda: obj.com(env.data)[:2],
+    )
 
 
 def scatter_on_table(

@@ -22,7 +22,6 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from faf_sim.envs.base_env import FafEnv
 from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
@@ -35,17 +34,13 @@ BIN_YAW_RAD = np.pi / 2
 BIN_YAW_JITTER_RAD = np.deg2rad(12.0)
 OBJECTS = ("can", "snack_box", "sponge", "apple", "block")
 N_ON_TABLE = 3
-RELEASE_ABOVE_RIM_M = -0.08  # object bottom relative to the rim when the hand opens [m]
 
 
 @register_task("BinPicking", max_episode_steps=300)
-class BinPickingEnv(FafEnv):
+class BinPickingEnv(pp.PickPlaceEnv):
     """Put <object> in the bin (see the module docstring)."""
 
-    ik_config = pp.PICK_PLACE_IK  # turn the base rather than slide it
 
-    head_pan_rad = pp.HEAD_PAN_RAD
-    head_tilt_rad = pp.HEAD_TILT_RAD
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -98,20 +93,7 @@ class BinPickingEnv(FafEnv):
 
     def make_expert(self, rng: np.random.Generator) -> pp.PickPlaceExpert:
         obj = self._objects[self.target]
-        info = pp.GRASPABLES[self.target]
-
-        def place_point() -> np.ndarray:
-            center = self.data.site_xpos[self._bin_site]
-            z = BIN_RIM_Z_M + RELEASE_ABOVE_RIM_M + info.grasp_height_m
-            return np.array([center[0], center[1], z])
-
-        spec = pp.PickPlaceSpec(
-            grasp_point=lambda: obj.pos(self.data) + [0.0, 0.0, info.grasp_height_m],
-            grasp_yaw=lambda: obj.yaw(self.data) + info.grasp_yaw_offset_rad,
-            pregrasp_gripper=info.pregrasp_gripper,
-            place_point=place_point,
-            held_xy=lambda: obj.com(self.data)[:2],
-        )
+        spec = pp.into_receptacle_spec(self, obj, self.target, self._bin_site, BIN_RIM_Z_M)
         return pp.make_pick_place_expert(self, rng, spec)
 
     def state_cases(self) -> list[StateCase]:

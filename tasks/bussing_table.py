@@ -23,7 +23,6 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from faf_sim.envs.base_env import FafEnv
 from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
@@ -42,17 +41,13 @@ SLOT_JITTER_M = 0.02
 SLOT_YAW_JITTER_RAD = np.deg2rad(8.0)
 OBJECTS = ("can", "snack_box", "sponge", "apple", "block")
 N_ON_TABLE = 3
-RELEASE_ABOVE_RIM_M = -0.08  # object bottom relative to the rim when the hand opens [m]
 
 
 @register_task("BussingTable", max_episode_steps=300)
-class BussingTableEnv(FafEnv):
+class BussingTableEnv(pp.PickPlaceEnv):
     """Put <object> in <the bin / the cardboard box> (see the module docstring)."""
 
-    ik_config = pp.PICK_PLACE_IK  # turn the base rather than slide it
-
-    head_pan_rad = -0.65
-    head_tilt_rad = pp.HEAD_TILT_RAD
+    head_pan_rad = -0.65  # further right than the others: two receptacles to keep in view
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -107,22 +102,8 @@ class BussingTableEnv(FafEnv):
 
     def make_expert(self, rng: np.random.Generator) -> pp.PickPlaceExpert:
         obj = self._objects[self.target]
-        info = pp.GRASPABLES[self.target]
         site = self._sites[self.receptacle]
-        rim_z = RIM_Z_M[self.receptacle]
-
-        def place_point() -> np.ndarray:
-            center = self.data.site_xpos[site]
-            z = rim_z + RELEASE_ABOVE_RIM_M + info.grasp_height_m
-            return np.array([center[0], center[1], z])
-
-        spec = pp.PickPlaceSpec(
-            grasp_point=lambda: obj.pos(self.data) + [0.0, 0.0, info.grasp_height_m],
-            grasp_yaw=lambda: obj.yaw(self.data) + info.grasp_yaw_offset_rad,
-            pregrasp_gripper=info.pregrasp_gripper,
-            place_point=place_point,
-            held_xy=lambda: obj.com(self.data)[:2],
-        )
+        spec = pp.into_receptacle_spec(self, obj, self.target, site, RIM_Z_M[self.receptacle])
         return pp.make_pick_place_expert(self, rng, spec)
 
     def state_cases(self) -> list[StateCase]:

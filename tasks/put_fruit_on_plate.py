@@ -24,7 +24,6 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from faf_sim.envs.base_env import FafEnv
 from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
@@ -44,13 +43,10 @@ RELEASE_GAP_M = 0.012  # fruit bottom above the plate surface when the hand open
 
 
 @register_task("PutFruitOnPlate", max_episode_steps=300)
-class PutFruitOnPlateEnv(FafEnv):
+class PutFruitOnPlateEnv(pp.PickPlaceEnv):
     """Put <fruit> on the plate (see the module docstring)."""
 
-    ik_config = pp.PICK_PLACE_IK  # turn the base rather than slide it
 
-    head_pan_rad = pp.HEAD_PAN_RAD
-    head_tilt_rad = pp.HEAD_TILT_RAD
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

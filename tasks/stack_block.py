@@ -24,7 +24,6 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from faf_sim.envs.base_env import FafEnv
 from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
@@ -50,13 +49,10 @@ GRASP_HEIGHT_M = BLOCK_SIZE_M / 2
 
 
 @register_task("StackBlock", max_episode_steps=300)
-class StackBlockEnv(FafEnv):
+class StackBlockEnv(pp.PickPlaceEnv):
     """Stack block (see the module docstring)."""
 
-    ik_config = pp.PICK_PLACE_IK  # turn the base rather than slide it
 
-    head_pan_rad = pp.HEAD_PAN_RAD
-    head_tilt_rad = pp.HEAD_TILT_RAD
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
