@@ -44,24 +44,30 @@ class FlowConfig:
     diffusion_sample_steps: int = 250  # respaced DDPM sampling steps (model calls)
     beta_start: float = 1e-4  # DDPM linear beta schedule
     beta_end: float = 0.02
-    clip_x0: float = 2.0  # DDPM clips its x0 (displacement) estimate to [-clip, clip] (2: any)
+    # DDPM samples scale x displacement: DDPM's schedule assumes unit-size data, and EE
+    # displacements are ~0.1-0.5 normalized units (at scale 1 most timesteps carry no signal)
+    diffusion_scale: float = 4.0
+    clip_x0: float = 8.0  # DDPM clips its x0 estimate to [-clip, clip] (8 = 2 / 4 units: any)
 
 
 @dataclass(frozen=True)
 class TrainConfig:
     """Optimisation (paper Table 5 in the `paper` preset)."""
 
-    steps: int = 2500  # optimizer steps (cpu: ~1.1 s each at batch 32 on 2 idle cores, ~46 min)
+    # optimizer steps. cpu preset at batch 32 on this 2-core host: faf/fm 0.9-1.7 s a step
+    # (idle to shared), ~10-17 min; diffusion 2.1-3.5 s (its trunk sees N tokens, not H),
+    # ~20-35 min: the five runs of the flow table fit in about 100 min.
+    steps: int = 600
     batch_size: int = 32  # global batch (split across DDP ranks)
     lr: float = 3e-4  # peak learning rate of AdamW
     weight_decay: float = 0.01
-    warmup_steps: int = 200  # linear warmup, then cosine decay to 0
+    warmup_steps: int = 60  # linear warmup, then cosine decay to 0
     ema_decay: float = 0.999  # EMA of the weights (ramped up as min(decay, (1+s)/(10+s)))
     grad_clip: float = 1.0  # max global gradient norm; 0 disables
     seed: int = 0
     num_workers: int = 0  # DataLoader workers
     log_every: int = 10  # rows of loss.csv [steps]
-    ckpt_every: int = 500  # checkpoint period [steps]
+    ckpt_every: int = 200  # checkpoint period [steps]
 
 
 @dataclass(frozen=True)

@@ -5,8 +5,11 @@ are a set), c = emb(t) + y(I, G). DDPM with a linear beta schedule over
 `diffusion_train_steps` (1000) steps, epsilon prediction, sampled with
 `diffusion_sample_steps` (250) evenly respaced steps (ancestral sampling with the posterior
 variance of the respaced chain). The sample is the flow relative to its query, Ξ_h − Ξ_0.
-Step 0 is the query grid (zero displacement): it replaces the noisy step 0 at every timestep
-in training and sampling and is excluded from the loss, so it equals the query exactly.
+Step 0 is the query grid: the model is fed the query points themselves in each token's step-0
+channels at every timestep (clean, absolute coordinates), and those channels are left out of
+the loss and of the sample, so the generated step 0 equals the query exactly. (Without
+positional embeddings the step-0 channels are the only thing that tells a token which point
+it is; with zero displacement there, every point would get the same trajectory.)
 """
 
 from __future__ import annotations
@@ -49,20 +52,23 @@ class Track2ActDiffusion(FlowModel):
         b, n, _ = tokens.shape
         return tokens.reshape(b, n, self.horizon, 2).permute(0, 2, 1, 3)
 
-    def eps(self, ctx, x_t, t):
-        """x_t (B, H, N, 2) displacements, step 0 = 0; t (B,) timesteps -> ε̂ (B, H, N, 2)."""
+    def eps(self, ctx, x_t, t, query):
+        """x_t (B, H, N, 2) displacements (step 0 ignored); t (B,) timesteps; query (B, N, 2)
+        -> ε̂ (B, H, N, 2). Each token's step-0 channels carry its query point."""
         cond = ctx + self.time_embed(t.float())  # (B, d)
-        return self.from_tokens(self.trunk(self.to_tokens(x_t), cond))
+        x_in = torch.cat([query[:, None], x_t[:, 1:]], dim=1)
+        return self.from_tokens(self.trunk(self.to_tokens(x_in), cond))
 
     def loss(self, batch: dict) -> torch.Tensor:
-        x0 = batch["tracks"] - batch["query"][:, None]  # (B, H, N, 2) displacements
+        scale = self.cfg.flow.diffusion_scale  # displacements -> about unit size
+        x0 = scale * (batch["tracks"] - batch["query"][:, None])  # (B, H, N, 2)
         b = x0.shape[0]
         t = torch.randint(0, self.cfg.flow.diffusion_train_steps, (b,), device=x0.device)
         abar = self.alphas_cumprod[t].view(b, 1, 1, 1)
         noise = torch.randn_like(x0)
         x_t = abar.sqrt() * x0 + (1 - abar).sqrt() * noise
         x_t[:, 0] = 0.0
-        pred = self.eps(self.context(batch), x_t, t)
+        pred = self.eps(self.context(batch), x_t, t, batch["query"])
         return F.mse_loss(pred[:, 1:], noise[:, 1:])
 
     @torch.no_grad()
@@ -82,7 +88,7 @@ class Track2ActDiffusion(FlowModel):
         x[:, 0] = 0.0
         for i in reversed(range(len(timesteps))):
             t = torch.full((b,), int(timesteps[i]), device=device, dtype=torch.long)
-            eps = self.eps(ctx, x, t)
+            eps = self.eps(ctx, x, t, query)
             a_t, a_prev = float(abar[i]), float(abar_prev[i])
             beta = 1.0 - a_t / a_prev
             x0_hat = ((x - (1 - a_t) ** 0.5 * eps) / a_t**0.5).clamp(
@@ -98,7 +104,7 @@ class Track2ActDiffusion(FlowModel):
             else:
                 x = mean
             x[:, 0] = 0.0
-        return x + query[:, None]
+        return x / flow_cfg.diffusion_scale + query[:, None]
 
     def model_calls(self) -> int:
         return self.cfg.flow.diffusion_sample_steps

@@ -4,8 +4,9 @@ matching from Gaussian noise, integrated with `fm_steps` Euler steps.
 Same encoders and trunk as Flow as Flow; tokens are the H steps (2N coordinates each, step
 position embedding), attention is bidirectional, c = emb(I) + emb(G) + emb(t) with the ODE
 time t ∈ [0, 1]. The sample is the flow relative to its query, Ξ_h − Ξ_0 (displacements; the
-static background is then exactly 0). Step 0 is known (zero displacement): it is fed clean at
-every t and left out of the loss, so generated flows start exactly at the query.
+static background is then exactly 0). Step 0 is known: its token carries the query points
+(clean, absolute coordinates, as Flow as Flow's first token) at every t, it is left out of the
+loss and of the sample, so generated flows start exactly at the query.
 """
 
 from __future__ import annotations
@@ -24,12 +25,14 @@ class FlowMatching(FlowModel):
         n2 = 2 * cfg.flow.num_points
         super().__init__(cfg, in_dim=n2, out_dim=n2, max_positions=cfg.flow.horizon)
 
-    def velocity(self, ctx, x_t, t):
-        """x_t (B, H, N, 2) displacements, step 0 = 0; t (B,) -> velocity (B, H, N, 2)."""
+    def velocity(self, ctx, x_t, t, query):
+        """x_t (B, H, N, 2) displacements (step 0 ignored); t (B,); query (B, N, 2)
+        -> velocity (B, H, N, 2). The step-0 token is the query."""
         b, h, n, _ = x_t.shape
         cond = ctx + self.time_embed(t * TIME_SCALE)  # (B, d)
         positions = torch.arange(h, device=x_t.device)
-        return self.trunk(x_t.reshape(b, h, 2 * n), cond, positions).reshape(b, h, n, 2)
+        x_in = torch.cat([query[:, None], x_t[:, 1:]], dim=1).reshape(b, h, 2 * n)
+        return self.trunk(x_in, cond, positions).reshape(b, h, n, 2)
 
     def loss(self, batch: dict) -> torch.Tensor:
         x1 = batch["tracks"] - batch["query"][:, None]  # (B, H, N, 2) displacements
@@ -38,7 +41,7 @@ class FlowMatching(FlowModel):
         tt = t.view(-1, 1, 1, 1)
         x_t = (1 - tt) * noise + tt * x1
         x_t[:, 0] = 0.0
-        pred = self.velocity(self.context(batch), x_t, t)
+        pred = self.velocity(self.context(batch), x_t, t, batch["query"])
         return F.mse_loss(pred[:, 1:], (x1 - noise)[:, 1:])
 
     @torch.no_grad()
@@ -54,7 +57,7 @@ class FlowMatching(FlowModel):
         x[:, 0] = 0.0
         for i in range(steps):
             t = torch.full((b,), i / steps, device=query.device)
-            x = x + self.velocity(ctx, x, t) / steps
+            x = x + self.velocity(ctx, x, t, query) / steps
             x[:, 0] = 0.0
         return x + query[:, None]
 

@@ -171,6 +171,23 @@ def test_diffusion_step0_is_exactly_the_query():
     assert model.trunk.pos_embed is None  # a set of point tokens: no positional embedding
 
 
+def test_diffusion_tokens_know_their_query_and_form_a_set():
+    """Each point token carries its query: the same noisy trajectory at two query points gives
+    two predictions; permuting the points permutes the predictions (no positional embedding)."""
+    model = _model("diffusion")
+    batch = _batch(b=1)
+    ctx = model.context(batch)
+    x_t = torch.randn(1, H, N, 2, generator=torch.Generator().manual_seed(1))
+    x_t[:, :, 1] = x_t[:, :, 0]  # points 0 and 1: the same noisy trajectory
+    t = torch.tensor([500])
+    with torch.no_grad():
+        eps = model.eps(ctx, x_t, t, batch["query"])
+        perm = torch.randperm(N, generator=torch.Generator().manual_seed(2))
+        eps_perm = model.eps(ctx, x_t[:, :, perm], t, batch["query"][:, perm])
+    assert (eps[:, 1:, 0] - eps[:, 1:, 1]).abs().max() > 1e-4  # different queries
+    torch.testing.assert_close(eps_perm, eps[:, :, perm], atol=1e-5, rtol=1e-5)
+
+
 def test_fm_integrates_with_configured_steps():
     model = _model("fm")
     batch = _batch()

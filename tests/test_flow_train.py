@@ -147,9 +147,9 @@ def test_lr_schedule_and_ema():
     [
         ("faf", 150),
         ("fm", 200),
-        pytest.param(  # measured: 63.48 px against the static 63.16 px after 200 steps
-            "diffusion", 200, marks=pytest.mark.xfail(reason="DDPM needs more than 200 steps")
-        ),
+        # measured: 63.00 px against the static 63.16 px after 200 steps (scale 4, tokens
+        # carrying their query); without the query in the tokens it stayed at 63.5 px
+        ("diffusion", 400),
     ],
 )
 def test_each_method_overfits_eight_samples(data_dir, tmp_path, method, steps):
