@@ -8,7 +8,10 @@ warm-up, every method timed in the same process.
 
 from __future__ import annotations
 
+import csv
+import json
 import statistics
+import subprocess
 import time
 from pathlib import Path
 
@@ -23,7 +26,7 @@ from .flow_dataset import FlowDataset, FlowDemos, collate, load_demos, to_pixels
 from .models import build_model
 
 EVAL_SPLITS = ("in_domain", "zero_shot")
-FM_CURVE_STEPS = (1, 2, 5, 10, 20, 50, 100)
+FM_CURVE_STEPS = (1, 2, 5, 10, 20, 50, 100, 200)
 DIFFUSION_CURVE_STEPS = (10, 25, 50, 100, 250)
 
 
@@ -108,7 +111,7 @@ def evaluate_runs(
         name = method_name(cfg)
         if name in results["methods"]:
             name = f"{name}@{Path(run).name}"
-        entry = {"run": str(run), "model_calls": model.model_calls()}
+        entry = {"run": str(run), "model_calls": model.model_calls(), "train": run_summary(run)}
         for split in EVAL_SPLITS:
             demos = cache.get(cfg, split)
             entry[split] = score(predict(model, demos, batch_size, device, seed), demos, cfg)
@@ -119,8 +122,9 @@ def evaluate_runs(
         results["methods"][name] = entry
         if curve and cfg.flow.method in ("fm", "diffusion"):
             steps = FM_CURVE_STEPS if cfg.flow.method == "fm" else DIFFUSION_CURVE_STEPS
+            known = {model.model_calls(): (entry["in_domain"], entry["ms"])}
             results["speed_quality"][name] = _curve(
-                model, cfg, cache, steps, device, batch_size, timing_repeats, seed
+                model, cfg, cache, steps, device, batch_size, timing_repeats, seed, known
             )
     cfg0 = cfg0 or FlowGenConfig()
     static = {"ms": 0.0, "model_calls": 0}
@@ -138,18 +142,67 @@ def evaluate_runs(
         "torch_threads": torch.get_num_threads(),
         "samples": {split: len(cache.get(cfg0, split)) for split in EVAL_SPLITS},
         "zero_shot_tasks": list(cfg0.data.zero_shot_tasks),
+        "commit": git_commit(),
     }
     return results
 
 
-def _curve(model, cfg, cache, steps_list, device, batch_size, repeats, seed):
-    """ADE (in-domain, EE exact and all points) and ms against the number of model calls."""
+def run_summary(run_dir) -> dict:
+    """What a results table should say of a run: preset, steps, batch, last loss, train time."""
+    run_dir = Path(run_dir)
+    cfg = json.loads((run_dir / "config.json").read_text())
+    out = {
+        "preset": cfg["preset"],
+        "steps": cfg["train"]["steps"],
+        "batch_size": cfg["train"]["batch_size"],
+    }
+    log = run_dir / "loss.csv"
+    if log.exists():
+        with log.open() as f:
+            rows = list(csv.DictReader(f))
+        if rows:
+            out["trained_steps"] = int(rows[-1]["step"])
+            out["last_loss"] = float(rows[-1]["loss"])
+            out["train_s"] = float(rows[-1]["elapsed_s"])  # of the last (resumed) session
+    return out
+
+
+def git_commit() -> str | None:
+    """HEAD of the checkout this code runs from (with '-dirty' for uncommitted changes)."""
+    here = Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=here,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return head + ("-dirty" if dirty else "")
+
+
+def _curve(model, cfg, cache, steps_list, device, batch_size, repeats, seed, known=None):
+    """ADE (in-domain, EE exact and all points) and ms against the number of model calls.
+
+    `known` maps a number of calls to its already measured (in-domain scores, ms): the
+    method's default, scored and timed above, is not generated again."""
     demos = cache.get(cfg, "in_domain")
     one = next(batches(demos, 1, device))
+    known = known or {}
     points = []
     for steps in steps_list:
-        scores = score(predict(model, demos, batch_size, device, seed, steps=steps), demos, cfg)
-        ms = time_generation(model, one, device, max(3, repeats // 4), 1, steps=steps)
+        if steps in known:
+            scores, ms = known[steps]
+        else:
+            scores = score(
+                predict(model, demos, batch_size, device, seed, steps=steps), demos, cfg
+            )
+            ms = time_generation(model, one, device, max(3, repeats // 4), 1, steps=steps)
         points.append(
             {
                 "model_calls": steps,

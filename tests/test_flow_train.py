@@ -219,6 +219,9 @@ def test_cli_train_eval_show_end_to_end(tmp_path, monkeypatch):
             for region in ("all", "ee_exact", "ee_heuristic"):
                 assert set(entry[split][region]) >= {"ade", "fde", "ltdr"}
     assert results["meta"]["samples"]["zero_shot"] == 9  # 3 held-out tasks x 3 demos
+    assert results["meta"]["command"].startswith("faf-sim ")  # sys.argv of the real CLI
+    assert results["methods"]["faf"]["train"]["trained_steps"] == 2
+    assert results["methods"]["faf"]["train"]["preset"] == "tiny"
     assert "| faf |" in out.with_suffix(".md").read_text()
     png = tmp_path / "flow.png"
     assert main(["show-flow", "--runs", str(run), "--data", data, "--out", str(png)]) == 0
