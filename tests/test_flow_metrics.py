@@ -157,3 +157,30 @@ def test_evaluate_flows_static_against_moving_blob():
     assert scores["ee_exact"]["fde"] == pytest.approx(np.hypot(20, 10), abs=0.5)
     table = markdown_table({"methods": {"static": {"ms": 0.0, "in_domain": scores}}})
     assert "| static |" in table and f"{scores['ee_exact']['ade']:.2f}" in table
+
+
+def test_speed_quality_picture_draws_each_method():
+    from faf_sim.eval.speed_quality_plot import COLORS, speed_quality_image
+
+    split = {"ee_exact": {"ade": 20.0}}
+    results = {
+        "methods": {
+            "faf": {"model_calls": 7, "in_domain": split},
+            "fm": {"model_calls": 200, "in_domain": {"ee_exact": {"ade": 40.0}}},
+            "static": {"model_calls": 0, "in_domain": {"ee_exact": {"ade": 100.0}}},
+        },
+        "speed_quality": {
+            "fm": [
+                {"model_calls": c, "ade_ee_exact": a, "ade_all": a}
+                for c, a in ((1, 90.0), (10, 50.0), (200, 40.0))
+            ]
+        },
+    }
+    img = speed_quality_image(results)
+    assert img.shape == (480, 720, 3) and img.dtype == np.uint8
+    for name in ("faf", "fm", "static"):
+        rgb = np.array(COLORS[name][::-1])
+        assert (np.abs(img.astype(int) - rgb).sum(-1) == 0).sum() > 20, name
+    empty = {"methods": {"static": results["methods"]["static"]}, "speed_quality": {}}
+    with pytest.raises(ValueError, match="no methods"):
+        speed_quality_image(empty)

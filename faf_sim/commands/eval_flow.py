@@ -47,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.agents.evaluate import evaluate_runs
     from faf_sim.agents.synthetic_data import resolve_data_dir
     from faf_sim.eval.flow_metrics import markdown_table
+    from faf_sim.eval.speed_quality_plot import save_speed_quality
 
     if args.threads:
         torch.set_num_threads(args.threads)
@@ -80,4 +81,8 @@ def run(args: argparse.Namespace) -> int:
     markdown = "\n".join(lines)
     Path(args.markdown or out.with_suffix(".md")).write_text(markdown)
     print(markdown)
+    if results["speed_quality"]:
+        picture = out.with_name(out.stem + "_speed_quality.png")
+        save_speed_quality(results, picture)
+        print(f"wrote {picture}")
     return 0
