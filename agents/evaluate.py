@@ -76,6 +76,20 @@ def time_generation(model, batch: dict, device="cpu", repeats=20, warmup=3, **ge
     return statistics.median(times)
 
 
+@torch.no_grad()
+def time_round_robin(models: dict, device="cpu", repeats=20, warmup=3) -> dict:
+    """Median ms of one flow per model, `models = {name: (model, batch)}`: every model is
+    warmed up, then each round times one call of every model in turn."""
+    for model, batch in models.values():
+        for _ in range(warmup):
+            model.generate(batch)
+    times = {name: [] for name in models}
+    for _ in range(repeats):
+        for name, (model, batch) in models.items():
+            times[name].append(time_generation(model, batch, device, repeats=1, warmup=0))
+    return {name: statistics.median(values) for name, values in times.items()}
+
+
 class _DemoCache:
     """Splits loaded once per (horizon, image size, zero-shot tasks)."""
 
@@ -105,6 +119,7 @@ def evaluate_runs(
     cache = _DemoCache(data_dir, max_demos)
     results: dict = {"methods": {}, "speed_quality": {}}
     cfg0 = None
+    loaded = {}  # name -> (model, cfg, batch-1 input)
     for run in run_dirs:
         model, cfg = load_run(run, device)
         cfg0 = cfg0 or cfg
@@ -116,11 +131,19 @@ def evaluate_runs(
             demos = cache.get(cfg, split)
             entry[split] = score(predict(model, demos, batch_size, device, seed), demos, cfg)
             log(f"{name} {split}: ADE(ee_exact) {entry[split]['ee_exact']['ade']:.2f} px")
-        one = next(batches(cache.get(cfg, "in_domain"), 1, device))
-        entry["ms"] = time_generation(model, one, device, timing_repeats)
-        log(f"{name}: {entry['ms']:.1f} ms per flow at batch 1")
         results["methods"][name] = entry
+        loaded[name] = (model, cfg, next(batches(cache.get(cfg, "in_domain"), 1, device)))
+    # Timed together, round-robin: a load spike or a one-time warm-up cost of the process
+    # then falls on every method alike instead of on whichever was timed first.
+    timings = time_round_robin(
+        {name: (model, one) for name, (model, _, one) in loaded.items()}, device, timing_repeats
+    )
+    for name, ms in timings.items():
+        results["methods"][name]["ms"] = ms
+        log(f"{name}: {ms:.1f} ms per flow at batch 1")
+    for name, (model, cfg, _) in loaded.items():
         if curve and cfg.flow.method in ("fm", "diffusion"):
+            entry = results["methods"][name]
             steps = FM_CURVE_STEPS if cfg.flow.method == "fm" else DIFFUSION_CURVE_STEPS
             known = {model.model_calls(): (entry["in_domain"], entry["ms"])}
             results["speed_quality"][name] = _curve(
@@ -232,9 +255,8 @@ def benchmark(cfg: FlowGenConfig, device="cpu", repeats=20, warmup=3, seed=0) ->
     """`{"faf_ms", "fm_ms", "diffusion_ms"}`: median ms per flow at batch 1, untrained weights
     (speed does not depend on them), all in this process on the same input."""
     batch = random_batch(cfg, 1, device, seed)
-    out = {}
+    models = {}
     for method in ("faf", "fm", "diffusion"):
         torch.manual_seed(seed)
-        model = build_model(with_method(cfg, method)).to(device).eval()
-        out[f"{method}_ms"] = time_generation(model, batch, device, repeats, warmup)
-    return out
+        models[f"{method}_ms"] = (build_model(with_method(cfg, method)).to(device).eval(), batch)
+    return time_round_robin(models, device, repeats, warmup)
