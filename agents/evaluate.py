@@ -116,6 +116,7 @@ def evaluate_runs(
 ) -> dict:
     """The eval-flow JSON: `{"methods": {name: {"ms", split: {region: {ade, fde, ltdr}}}},
     "speed_quality": {...}, "meta": {...}}`; `static` is always included."""
+    commit = git_commit()  # read before the (long) evaluation, like `faf-sim eval`
     cache = _DemoCache(data_dir, max_demos)
     results: dict = {"methods": {}, "speed_quality": {}}
     cfg0 = None
@@ -165,7 +166,7 @@ def evaluate_runs(
         "torch_threads": torch.get_num_threads(),
         "samples": {split: len(cache.get(cfg0, split)) for split in EVAL_SPLITS},
         "zero_shot_tasks": list(cfg0.data.zero_shot_tasks),
-        "commit": git_commit(),
+        "commit": commit,
     }
     return results
 
