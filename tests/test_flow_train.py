@@ -141,20 +141,16 @@ def test_lr_schedule_and_ema():
     assert ema.model.weight.item() == pytest.approx(0.5)
 
 
-@pytest.mark.slow  # ~1-3 min per method on 2 shared cores
+@pytest.mark.slow  # faf, fm: ~1 min each; diffusion ~7 min (1000 steps)
 @pytest.mark.parametrize(
     "method, steps",
     [
         ("faf", 150),
         ("fm", 200),
-        # measured (tokens carrying their query, x4 scale): 63.00 px after 200 steps, 63.35 px
-        # after 400, against the static 63.16 px: on 8 samples of the tiny preset the DDPM
-        # baseline does not yet tell the few EE tokens from the static ones (an open defect).
-        pytest.param(
-            "diffusion",
-            200,
-            marks=pytest.mark.xfail(reason="DDPM tiny-preset overfit stays at the static ADE"),
-        ),
+        # The DDPM baseline learns slowly per step (tokens carrying their query, x4 scale),
+        # measured against the static 63.16 px: 63.00 px after 200 steps, 63.35 after 400,
+        # 61.76 after 1000 (~7 min on 1 shared core). Thin margin; see results/README.md.
+        ("diffusion", 1000),
     ],
 )
 def test_each_method_overfits_eight_samples(data_dir, tmp_path, method, steps):
