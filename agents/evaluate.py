@@ -9,9 +9,7 @@ warm-up, every method timed in the same process.
 from __future__ import annotations
 
 import csv
-import json
 import statistics
-import subprocess
 import time
 from pathlib import Path
 
@@ -19,8 +17,9 @@ import numpy as np
 import torch
 
 from faf_sim.eval.flow_metrics import evaluate_flows, static_flow
+from faf_sim.eval.provenance import git_commit
 
-from .checkpoint import load_run
+from .checkpoint import LOSS_LOG_NAME, load_run
 from .config import FlowGenConfig, method_name, with_method
 from .flow_dataset import FlowDataset, FlowDemos, collate, load_demos, to_pixels
 from .models import build_model
@@ -116,7 +115,7 @@ def evaluate_runs(
 ) -> dict:
     """The eval-flow JSON: `{"methods": {name: {"ms", split: {region: {ade, fde, ltdr}}}},
     "speed_quality": {...}, "meta": {...}}`; `static` is always included."""
-    commit = git_commit()  # read before the (long) evaluation, like `faf-sim eval`
+    commit = git_commit(mark_dirty=True)  # read before the (long) evaluation, like `faf-sim eval`
     cache = _DemoCache(data_dir, max_demos)
     results: dict = {"methods": {}, "speed_quality": {}}
     cfg0 = None
@@ -127,7 +126,11 @@ def evaluate_runs(
         name = method_name(cfg)
         if name in results["methods"]:
             name = f"{name}@{Path(run).name}"
-        entry = {"run": str(run), "model_calls": model.model_calls(), "train": run_summary(run)}
+        entry = {
+            "run": str(run),
+            "model_calls": model.model_calls(),
+            "train": run_summary(run, cfg),
+        }
         for split in EVAL_SPLITS:
             demos = cache.get(cfg, split)
             entry[split] = score(predict(model, demos, batch_size, device, seed), demos, cfg)
@@ -171,16 +174,10 @@ def evaluate_runs(
     return results
 
 
-def run_summary(run_dir) -> dict:
+def run_summary(run_dir, cfg: FlowGenConfig) -> dict:
     """What a results table should say of a run: preset, steps, batch, last loss, train time."""
-    run_dir = Path(run_dir)
-    cfg = json.loads((run_dir / "config.json").read_text())
-    out = {
-        "preset": cfg["preset"],
-        "steps": cfg["train"]["steps"],
-        "batch_size": cfg["train"]["batch_size"],
-    }
-    log = run_dir / "loss.csv"
+    out = {"preset": cfg.preset, "steps": cfg.train.steps, "batch_size": cfg.train.batch_size}
+    log = Path(run_dir) / LOSS_LOG_NAME
     if log.exists():
         with log.open() as f:
             rows = list(csv.DictReader(f))
@@ -189,25 +186,6 @@ def run_summary(run_dir) -> dict:
             out["last_loss"] = float(rows[-1]["loss"])
             out["train_s"] = float(rows[-1]["elapsed_s"])  # of the last (resumed) session
     return out
-
-
-def git_commit() -> str | None:
-    """HEAD of the checkout this code runs from (with '-dirty' for uncommitted changes)."""
-    here = Path(__file__).resolve().parent
-    try:
-        head = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=here,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return None
-    return head + ("-dirty" if dirty else "")
 
 
 def _curve(model, cfg, cache, steps_list, device, batch_size, repeats, seed, known=None):

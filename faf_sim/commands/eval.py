@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 import json
 import shlex
-import subprocess
 import sys
 import time
 from pathlib import Path
 from typing import Any
+
+from faf_sim.eval.provenance import git_commit
 
 
 def positive_int(text: str) -> int:
@@ -61,23 +62,6 @@ def register(subparsers) -> None:
     p.add_argument("--markdown", default=None, help="Markdown table (default: JSON path .md)")
     p.add_argument("--video", default=None, metavar="DIR", help="one mp4 per episode here")
     p.set_defaults(func=run)
-
-
-def git_commit() -> str | None:
-    """The checkout's commit, when faf_sim runs from a git checkout."""
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=Path(__file__).resolve().parent,
-            capture_output=True,
-            text=True,
-            timeout=5,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    if out.returncode != 0:
-        return None
-    return out.stdout.strip() or None
 
 
 def run(args: argparse.Namespace) -> int:

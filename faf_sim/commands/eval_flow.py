@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         max_demos=args.max_demos,
         seed=args.seed,
     )
-    results["meta"]["command"] = "faf-sim " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    results["meta"]["command"] = "faf-sim " + shlex.join(sys.argv[1:])
     out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=2) + "\n")
