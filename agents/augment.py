@@ -14,6 +14,17 @@ import torch
 import torch.nn.functional as F
 
 
+def shift_seed(seed: int, step: int, rank: int = 0) -> int:
+    """Seed of the offsets drawn at optimizer `step` on DDP `rank`.
+
+    Seeded by the step (not a running generator) so that a resumed run draws the same offsets;
+    the rank term gives every rank's shard its own offsets (rank 0 keeps the single-process
+    seeds, so single-process runs are unchanged). The rank stride exceeds any run's steps, and
+    stays within 32 bits for hundreds of ranks: torch's CPU generator keeps only the low 32
+    bits of a seed (seeds 2**40 apart give the same numbers)."""
+    return seed * 1_000_003 + step + rank * 10_000_019
+
+
 def random_shift(batch: dict, max_px: int, generator: torch.Generator | None = None) -> dict:
     """A copy of `batch` (the format of agents/base) translated by a random (dx, dy) in
     [−max_px, max_px]² per sample: content at pixel (u, v) moves to (u + dx, v + dy)."""

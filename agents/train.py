@@ -24,7 +24,7 @@ from torch.nn.parallel import DistributedDataParallel
 from torch.utils.data import DataLoader, DistributedSampler
 from tqdm import tqdm
 
-from .augment import random_shift
+from .augment import random_shift, shift_seed
 from .checkpoint import CONFIG_NAME, LOSS_LOG_NAME, load_checkpoint, save_checkpoint
 from .config import FlowGenConfig, from_dict
 from .flow_dataset import FlowDataset, collate, load_demos
@@ -184,8 +184,8 @@ def train(
             if i < skip:
                 continue  # resume mid-epoch where the checkpoint left off
             batch = {key: val.to(device, non_blocking=True) for key, val in batch.items()}
-            if tc.shift_px:  # seeded by the step: a resumed run draws the same offsets
-                offsets_rng = torch.Generator().manual_seed(tc.seed * 1_000_003 + step)
+            if tc.shift_px:
+                offsets_rng = torch.Generator().manual_seed(shift_seed(tc.seed, step, rank))
                 batch = random_shift(batch, tc.shift_px, offsets_rng)
             loss = net(batch)
             opt.zero_grad(set_to_none=True)

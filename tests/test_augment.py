@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from faf_sim.agents.augment import random_shift
+from faf_sim.agents.augment import random_shift, shift_seed
 from faf_sim.agents.flow_dataset import to_pixels
 
 S = 16
@@ -53,3 +53,20 @@ def test_shift_is_seeded_and_zero_is_identity():
     assert random_shift(batch, 0) is batch
     with pytest.raises(ValueError, match="max_px"):
         random_shift(batch, -1)
+
+
+def test_shift_seed_differs_across_ranks_and_keeps_single_process_seeds():
+    # rank 0 keeps the seeds the committed single-process runs were trained with
+    assert shift_seed(0, 17) == shift_seed(0, 17, rank=0) == 17
+    assert shift_seed(3, 5) == 3 * 1_000_003 + 5
+    # every DDP rank draws its own offsets for its own shard at the same step
+    batch = _batch()
+    per_rank = [
+        random_shift(batch, 4, torch.Generator().manual_seed(shift_seed(0, 9, rank)))["query"]
+        for rank in range(4)
+    ]
+    assert all(not torch.equal(per_rank[0], other) for other in per_rank[1:])
+    # distinct in the 32 bits that torch's CPU generator keeps, for a paper-length run
+    steps = range(0, 100_000, 7)
+    seeds = {shift_seed(0, step, rank) % 2**32 for step in steps for rank in range(8)}
+    assert len(seeds) == 8 * len(steps)
