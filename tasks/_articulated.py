@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import ClassVar, NamedTuple
+from typing import Any, ClassVar, NamedTuple
 
 import mujoco
 import numpy as np
@@ -286,10 +286,19 @@ def joint_at(value: float) -> Callable[[PropJointEnv], None]:
 # ---------------------------------------------------------------------- hinged panels
 class HingedPanelEnv(PropJointEnv):
     """A prop whose joint hinges a flat panel (a box's lid, a laptop's screen) on its root
-    body; `panel_body`'s frame lies on the hinge axis, the panel `panel_thickness_m` thick."""
+    body; `panel_body`'s frame lies on the hinge axis, the panel `panel_thickness_m` thick.
+
+    The task is to shut it: success, the expert and the state cases are shared; a task names
+    its prop (`prop_noun`, for the info keys), how the expert sweeps (`panel_sweep`, whose noun
+    names the panel) and the half-open angle of its state cases."""
 
     panel_body: ClassVar[str]
     panel_thickness_m: ClassVar[float]
+    prop_noun: ClassVar[str]  # "box": info key robot_touches_box
+    panel_sweep: ClassVar[PanelSweep]
+    half_open_rad: ClassVar[float]  # the "half open" state case [rad]
+    closed_rad: ClassVar[float] = 0.08  # success: the hinge below this [rad]
+    at_rest_rad_s: ClassVar[float] = 0.01  # ... and slower than this [rad/s]
 
     def _place_prop(self, rng: np.random.Generator) -> None:
         super()._place_prop(rng)
@@ -304,6 +313,24 @@ class HingedPanelEnv(PropJointEnv):
         direction = np.array([-c, 0.0, s])
         normal = np.array([s, 0.0, c])
         return hinge + R @ (along_m * direction + (self.panel_thickness_m + out_m) * normal)
+
+    def _evaluate(self) -> dict[str, Any]:
+        shut = self.shut_check(self.closed_rad, self.at_rest_rad_s)
+        return {
+            "success": shut.success,
+            "hinge_angle_rad": shut.value,
+            "hinge_speed_rad_s": shut.speed,
+            f"{self.panel_sweep.noun}_closed": shut.closed,
+            f"robot_touches_{self.prop_noun}": shut.touching,
+        }
+
+    def make_expert(self, rng: np.random.Generator) -> StagedExpert:
+        return close_panel_expert(
+            self, rng, self.panel_point, self.open_at_reset, self.prop_yaw_rad, self.panel_sweep
+        )
+
+    def state_cases(self) -> list[StateCase]:
+        return panel_state_cases(self.panel_sweep.noun, self.closed_rad, self.half_open_rad)
 
 
 @dataclass(frozen=True)

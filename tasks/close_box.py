@@ -21,16 +21,12 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
 from faf_sim.tasks._articulated import (
     HingedPanelEnv,
     PanelSweep,
     PropLayout,
-    StagedExpert,
-    close_panel_expert,
-    panel_state_cases,
     place_robot,
 )
 
@@ -76,6 +72,11 @@ class CloseBoxEnv(HingedPanelEnv):
     prop_layout = LAYOUT
     panel_body = BOX_LID_BODY
     panel_thickness_m = LID_THICKNESS_M
+    prop_noun = "box"
+    panel_sweep = SWEEP
+    half_open_rad = 0.7
+    closed_rad = CLOSED_RAD
+    at_rest_rad_s = AT_REST_RAD_S
 
     def _build_scene(self, spec: mujoco.MjSpec) -> None:
         attach_prop(spec, BOX, pos=[BOX_X_M, 0, 0])
@@ -90,21 +91,3 @@ class CloseBoxEnv(HingedPanelEnv):
 
     def instruction(self) -> str:
         return "Close the cardboard box"
-
-    def _evaluate(self) -> dict[str, Any]:
-        shut = self.shut_check(CLOSED_RAD, AT_REST_RAD_S)
-        return {
-            "success": shut.success,
-            "hinge_angle_rad": shut.value,
-            "hinge_speed_rad_s": shut.speed,
-            "lid_closed": shut.closed,
-            "robot_touches_box": shut.touching,
-        }
-
-    def make_expert(self, rng: np.random.Generator) -> StagedExpert:
-        return close_panel_expert(
-            self, rng, self.panel_point, self.open_at_reset, self.prop_yaw_rad, SWEEP
-        )
-
-    def state_cases(self) -> list[StateCase]:
-        return panel_state_cases("lid", CLOSED_RAD, half_open_rad=0.7)

@@ -20,7 +20,6 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
 from faf_sim.tasks._articulated import (
@@ -29,10 +28,7 @@ from faf_sim.tasks._articulated import (
     HingedPanelEnv,
     PanelSweep,
     PropLayout,
-    StagedExpert,
     attach_table,
-    close_panel_expert,
-    panel_state_cases,
     place_robot,
 )
 
@@ -75,6 +71,11 @@ class CloseLaptopEnv(HingedPanelEnv):
     prop_layout = LAYOUT
     panel_body = LAPTOP_SCREEN_BODY
     panel_thickness_m = SCREEN_THICKNESS_M
+    prop_noun = "laptop"
+    panel_sweep = SWEEP
+    half_open_rad = 0.6
+    closed_rad = CLOSED_RAD
+    at_rest_rad_s = AT_REST_RAD_S
 
     def _build_scene(self, spec: mujoco.MjSpec) -> None:
         attach_table(spec)
@@ -86,21 +87,3 @@ class CloseLaptopEnv(HingedPanelEnv):
 
     def instruction(self) -> str:
         return "Close the laptop"
-
-    def _evaluate(self) -> dict[str, Any]:
-        shut = self.shut_check(CLOSED_RAD, AT_REST_RAD_S)
-        return {
-            "success": shut.success,
-            "hinge_angle_rad": shut.value,
-            "hinge_speed_rad_s": shut.speed,
-            "screen_closed": shut.closed,
-            "robot_touches_laptop": shut.touching,
-        }
-
-    def make_expert(self, rng: np.random.Generator) -> StagedExpert:
-        return close_panel_expert(
-            self, rng, self.panel_point, self.open_at_reset, self.prop_yaw_rad, SWEEP
-        )
-
-    def state_cases(self) -> list[StateCase]:
-        return panel_state_cases("screen", CLOSED_RAD, half_open_rad=0.6)

@@ -30,7 +30,7 @@ import numpy as np
 from faf_sim.control.motion import Segment
 from faf_sim.control.rotations import top_down_grasp_quat, yaw_quat
 from faf_sim.envs.base_env import FafEnv
-from faf_sim.envs.expert import SegmentExpert
+from faf_sim.envs.expert import SegmentExpert, grasp_and_lift
 from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
@@ -99,20 +99,13 @@ class StackCupEnv(FafEnv):
             angle = LAYOUT_BEARING_RAD + side * rng.uniform(*CUP_BEARING_RAD)
             distance = rng.uniform(*CUP_DISTANCE_M)
             pos = [distance * np.cos(angle), distance * np.sin(angle), TABLE_TOP_Z_M]
-            self._set_free(joint, pos, yaw_quat(rng.uniform(-np.pi, np.pi)))
+            self.set_free_joint_pose(joint, pos, yaw_quat(rng.uniform(-np.pi, np.pi)))
         self.set_robot_qpos({
             "base_x": rng.uniform(-0.03, 0.03),
             "base_y": rng.uniform(-0.03, 0.03),
             "base_yaw": rng.uniform(-np.deg2rad(5.0), np.deg2rad(5.0)),
             "arm_lift_joint": rng.uniform(*START_ARM_LIFT_M),  # the hand starts above the cups
         })
-
-    def _set_free(self, joint: str, pos, quat) -> None:
-        adr = self.model.joint(joint).qposadr[0]
-        self.data.qpos[adr:adr + 3] = pos
-        self.data.qpos[adr + 3:adr + 7] = quat
-        dof = self.model.joint(joint).dofadr[0]
-        self.data.qvel[dof:dof + 6] = 0.0
 
     def instruction(self) -> str:
         return "Stack cup"
@@ -215,12 +208,7 @@ class StackCupEnv(FafEnv):
         raised = np.concatenate([start[:3], top_down_grasp_quat(0.0)])
         raised[2] = TABLE_TOP_Z_M + CUP_HEIGHT_M + rng.uniform(0.12, 0.16) + GRASP_HEIGHT_M
         segments = [
-            Segment(raised, 2.0 / s, gripper=0.0, name="raise"),
-            Segment(above_source, 2.5 / s, name="approach"),
-            Segment(at_source, 1.5 / s, name="descend"),
-            Segment(None, 1.0, gripper=1.0, name="grasp"),
-            Segment(None, rng.uniform(0.2, 0.5), name="settle"),
-            Segment(lifted, 1.5 / s, name="lift"),
+            *grasp_and_lift(raised, above_source, at_source, lifted, s, rng),
             Segment(above_target, 4.0 / s, name="turn to target"),
             Segment(None, rng.uniform(0.3, 0.6), name="pause"),
             Segment(above_target, 1.0 / s, name="align"),
@@ -238,7 +226,7 @@ class StackCupEnv(FafEnv):
             # The moved cup upright at `offset_m` beside / `height_m` above the target's bottom.
             env.set_robot_qpos({"base_x": -0.4})  # the hand well away from the cups
             pos = env.data.xpos[env._target_id] + np.array([offset_m, 0.0, height_m])
-            env._set_free(SOURCE_CUP_FREE, pos, env.data.xquat[env._target_id])
+            env.set_free_joint_pose(SOURCE_CUP_FREE, pos, env.data.xquat[env._target_id])
             mujoco.mj_forward(env.model, env.data)
 
         def nested(env: StackCupEnv) -> None:

@@ -38,7 +38,7 @@ from faf_sim.control.rotations import (
     yaw_quat,
 )
 from faf_sim.envs.base_env import FafEnv
-from faf_sim.envs.expert import SegmentExpert
+from faf_sim.envs.expert import SegmentExpert, grasp_and_lift
 from faf_sim.envs.state_case import StateCase
 from faf_sim.registry import register_task
 from faf_sim.scene.props import attach_prop
@@ -101,7 +101,7 @@ class WaterPlantEnv(FafEnv):
         ):
             angle = rng.uniform(*bearing)
             r = rng.uniform(*distance)
-            self._set_free(joint, [r * np.cos(angle), r * np.sin(angle), 0.0],
+            self.set_free_joint_pose(joint, [r * np.cos(angle), r * np.sin(angle), 0.0],
                            yaw_quat(rng.uniform(*yaw)))
         self.set_robot_qpos({
             "base_x": rng.uniform(-0.03, 0.03),
@@ -109,13 +109,6 @@ class WaterPlantEnv(FafEnv):
             "base_yaw": rng.uniform(-np.deg2rad(5.0), np.deg2rad(5.0)),
             **START_ARM_QPOS,
         })
-
-    def _set_free(self, joint: str, pos, quat) -> None:
-        adr = self.model.joint(joint).qposadr[0]
-        self.data.qpos[adr:adr + 3] = pos
-        self.data.qpos[adr + 3:adr + 7] = quat
-        dof = self.model.joint(joint).dofadr[0]
-        self.data.qvel[dof:dof + 6] = 0.0
 
     def instruction(self) -> str:
         return "Pour water onto the plant"
@@ -238,12 +231,7 @@ class WaterPlantEnv(FafEnv):
         raised = np.concatenate([start[:3], top_down_grasp_quat(0.0)])
         raised[2] = CAN_HANDLE_HEIGHT_M + approach_m + 0.1
         segments = [
-            Segment(raised, 2.0 / s, gripper=0.0, name="raise"),
-            Segment(above_handle, 2.5 / s, name="approach"),
-            Segment(at_handle, 1.5 / s, name="descend"),
-            Segment(None, 1.0, gripper=1.0, name="grasp"),
-            Segment(None, rng.uniform(0.2, 0.5), name="settle"),
-            Segment(lifted, 1.5 / s, name="lift"),
+            *grasp_and_lift(raised, above_handle, at_handle, lifted, s, rng),
             Segment(over_plant, 4.0 / s, name="turn to plant"),
             Segment(None, rng.uniform(0.2, 0.5), name="pause"),
             Segment(tilted, 2.0 / s, name="tilt"),
@@ -262,7 +250,7 @@ class WaterPlantEnv(FafEnv):
             R = mat_from_quat(yaw_quat(heading)) @ _rot_y(tilt_rad)
             soil = env.data.site_xpos[env._soil_id] + [shift_m, 0.0, 0.12]
             pos = soil - R @ env.model.site_pos[env._tip_id]
-            env._set_free(CAN_FREE, pos, quat_from_mat(R))
+            env.set_free_joint_pose(CAN_FREE, pos, quat_from_mat(R))
             mujoco.mj_forward(env.model, env.data)
             env._pour_start_time_s = None
             env._evaluate()  # starts the pour timer if the condition holds

@@ -173,6 +173,14 @@ class FafEnv(gym.Env):
         self._joint_target = self.robot.qpos(self.data)
         self._apply_joint_target()
 
+    def set_free_joint_pose(self, joint: str, pos, quat) -> None:
+        """Put the body of free joint `joint` at `pos` [m] / `quat` (wxyz), at rest."""
+        j = self.model.joint(joint)
+        adr, dof = int(j.qposadr[0]), int(j.dofadr[0])
+        self.data.qpos[adr : adr + 3] = pos
+        self.data.qpos[adr + 3 : adr + 7] = quat
+        self.data.qvel[dof : dof + 6] = 0.0
+
     def _apply_joint_target(self) -> None:
         self.data.ctrl[self.robot.actuator_ids] = self._joint_target
 

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from faf_sim.control.motion import Segment, SegmentPlayer
+from faf_sim.control.motion import PoseFn, Segment, SegmentPlayer
 
 
 class SegmentExpert:
@@ -30,3 +30,25 @@ class SegmentExpert:
 
     def act(self, obs: dict | None = None) -> np.ndarray:
         return self.player.next_action().astype(np.float32)
+
+
+def grasp_and_lift(
+    raised: np.ndarray | PoseFn,
+    above: np.ndarray | PoseFn,
+    at: np.ndarray | PoseFn,
+    lifted: np.ndarray | PoseFn,
+    speed: float,
+    rng: np.random.Generator,
+) -> list[Segment]:
+    """The segments that open a teleoperator's grasp of a held object (StackCup, WaterPlant):
+    raise the hand with the gripper open, go above the grasp point, descend, close, settle for
+    0.2-0.5 s (drawn from `rng`), lift. Targets are poses or callables as in `Segment`;
+    durations scale with 1 / `speed`."""
+    return [
+        Segment(raised, 2.0 / speed, gripper=0.0, name="raise"),
+        Segment(above, 2.5 / speed, name="approach"),
+        Segment(at, 1.5 / speed, name="descend"),
+        Segment(None, 1.0, gripper=1.0, name="grasp"),
+        Segment(None, rng.uniform(0.2, 0.5), name="settle"),
+        Segment(lifted, 1.5 / speed, name="lift"),
+    ]
