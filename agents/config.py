@@ -59,14 +59,16 @@ class FlowConfig:
 class TrainConfig:
     """Optimisation (paper Table 5 in the `paper` preset)."""
 
-    # optimizer steps. cpu preset at batch 32 on this 2-core host: faf/fm 0.9-1.7 s a step
-    # (idle to shared), ~10-17 min; diffusion 2.1-3.5 s (its trunk sees N tokens, not H),
-    # ~20-35 min: the five runs of the flow table fit in about 100 min.
-    steps: int = 600
+    # optimizer steps. cpu preset at batch 32 on this 2-core host: faf, fm and the ablations
+    # 1800 steps in 38-45 min as two 1-thread jobs sharing the cores; diffusion (its trunk sees
+    # N tokens, not H) in 35 min alone with 2 threads. At 600 steps every method was
+    # undertrained (fm 112.9 px EE ADE in-domain against 45.2 at 1800; results/README.md).
+    steps: int = 1800
     batch_size: int = 32  # global batch (split across DDP ranks)
     lr: float = 3e-4  # peak learning rate of AdamW
     weight_decay: float = 0.01
-    warmup_steps: int = 60  # linear warmup, then cosine decay to 0
+    warmup_steps: int = 180  # linear warmup (10% of the steps, as 9k of the paper's 100k), then
+    # cosine decay to 0
     ema_decay: float = 0.999  # EMA of the weights (ramped up as min(decay, (1+s)/(10+s)))
     grad_clip: float = 1.0  # max global gradient norm; 0 disables
     # random translation of I, G and the flow together, up to this many model pixels
