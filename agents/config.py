@@ -51,7 +51,8 @@ class FlowConfig:
     # Fourier bands of the query point in each diffusion token (agents/diffusion.py); 0 = the
     # raw coordinates only. Overfitting 8 synthetic samples (tiny preset; static 63.16 px),
     # 6 bands gave 61.76 px after 300 steps (raw 63.18) but 64.29 after 1000 (raw 61.76): no
-    # steady gain, so the presets keep 0. results/flow_cpu.json's diffusion run used 6.
+    # steady gain, so the presets keep 0. The 600-step results/flow_cpu_600.json diffusion
+    # run used 6; results/flow_cpu.json's uses 0.
     query_fourier_bands: int = 0
 
 

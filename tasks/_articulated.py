@@ -297,8 +297,8 @@ class HingedPanelEnv(PropJointEnv):
     prop_noun: ClassVar[str]  # "box": info key robot_touches_box
     panel_sweep: ClassVar[PanelSweep]
     half_open_rad: ClassVar[float]  # the "half open" state case [rad]
-    closed_rad: ClassVar[float] = 0.08  # success: the hinge below this [rad]
-    at_rest_rad_s: ClassVar[float] = 0.01  # ... and slower than this [rad/s]
+    closed_rad: ClassVar[float]  # success: the hinge below this [rad]
+    at_rest_rad_s: ClassVar[float]  # ... and slower than this [rad/s]
 
     def _place_prop(self, rng: np.random.Generator) -> None:
         super()._place_prop(rng)

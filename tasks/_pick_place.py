@@ -11,7 +11,7 @@ import numpy as np
 from faf_sim.control.ik import IKConfig
 from faf_sim.control.motion import Segment, SegmentPlayer, min_jerk, slerp
 from faf_sim.control.rotations import top_down_grasp_quat
-from faf_sim.envs.base_env import FafEnv
+from faf_sim.envs.base_env import FafEnv, set_free_pose
 from faf_sim.envs.expert import SegmentExpert
 from faf_sim.robot import constants as C
 from faf_sim.scene.props import attach_prop
@@ -107,9 +107,7 @@ class FreeBody:
         )
 
     def set_pose(self, data: mujoco.MjData, pos: Sequence[float], quat: Sequence[float]) -> None:
-        data.qpos[self.qpos_adr : self.qpos_adr + 3] = pos
-        data.qpos[self.qpos_adr + 3 : self.qpos_adr + 7] = quat
-        data.qvel[self.dof_adr : self.dof_adr + 6] = 0.0
+        set_free_pose(data, self.qpos_adr, self.dof_adr, pos, quat)
 
     def pos(self, data: mujoco.MjData) -> np.ndarray:
         """Frame origin (the bottom centre of the prop) in the world [m]."""

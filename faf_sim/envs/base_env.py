@@ -27,6 +27,14 @@ OBS_MODES = ("state", "rgb", "rgbd")
 CONTROL_MODES = ("ee_pose", "joint")
 
 
+def set_free_pose(data: mujoco.MjData, qpos_adr: int, dof_adr: int, pos, quat) -> None:
+    """Write a free joint's pose (its qpos at `qpos_adr`: `pos` [m], `quat` wxyz) and zero its
+    six velocities (at `dof_adr`): the body is put there at rest."""
+    data.qpos[qpos_adr : qpos_adr + 3] = pos
+    data.qpos[qpos_adr + 3 : qpos_adr + 7] = quat
+    data.qvel[dof_adr : dof_adr + 6] = 0.0
+
+
 class FafEnv(gym.Env):
     """HSR-like mobile manipulator in a household scene (DESIGN §3-5).
 
@@ -176,10 +184,7 @@ class FafEnv(gym.Env):
     def set_free_joint_pose(self, joint: str, pos, quat) -> None:
         """Put the body of free joint `joint` at `pos` [m] / `quat` (wxyz), at rest."""
         j = self.model.joint(joint)
-        adr, dof = int(j.qposadr[0]), int(j.dofadr[0])
-        self.data.qpos[adr : adr + 3] = pos
-        self.data.qpos[adr + 3 : adr + 7] = quat
-        self.data.qvel[dof : dof + 6] = 0.0
+        set_free_pose(self.data, int(j.qposadr[0]), int(j.dofadr[0]), pos, quat)
 
     def _apply_joint_target(self) -> None:
         self.data.ctrl[self.robot.actuator_ids] = self._joint_target
