@@ -111,7 +111,7 @@ def time_round_robin(models: dict, device="cpu", repeats=20, warmup=3) -> dict:
     return {name: statistics.median(values) for name, values in times.items()}
 
 
-class _DemoCache:
+class DemoCache:
     """Splits loaded once per (horizon, image size, zero-shot tasks), from the training data
     (its held-out seeds and tasks) or from a separately collected test set."""
 
@@ -199,7 +199,7 @@ def evaluate_runs(
     commit = git_commit(mark_dirty=True)  # read before the (long) evaluation, like `faf-sim eval`
     if test_dir is not None:
         check_disjoint_seeds(data_dir, test_dir)
-    cache = _DemoCache(data_dir, max_demos, test_dir)
+    cache = DemoCache(data_dir, max_demos, test_dir)
     results: dict = {"methods": {}, "per_task": {}, "paired": {}, "speed_quality": {}}
     samples: dict = {}  # name -> split -> per-sample scores
     cfg0 = None

@@ -19,7 +19,8 @@ import torch
 from faf_sim.agents.checkpoint import load_run
 from faf_sim.agents.config import method_name
 from faf_sim.agents.drift import DEFAULT_DELTAS_PX, drift_report, format_report
-from faf_sim.agents.flow_dataset import check_disjoint_seeds, load_demos
+from faf_sim.agents.evaluate import DemoCache
+from faf_sim.agents.flow_dataset import check_disjoint_seeds
 from faf_sim.eval.flow_metrics import EVAL_SPLITS
 from faf_sim.eval.provenance import git_commit
 
@@ -38,6 +39,7 @@ def main(argv=None) -> int:
     check_disjoint_seeds(args.data, args.test_data)
     out = {"meta": {"argv": sys.argv, "commit": git_commit(mark_dirty=True),
                     "deltas_px": list(DEFAULT_DELTAS_PX)}, "runs": {}}
+    cache = DemoCache(args.data, test_dir=args.test_data)
     for run in args.runs.split(","):
         model, cfg = load_run(run)
         if cfg.flow.method != "faf":
@@ -45,8 +47,7 @@ def main(argv=None) -> int:
         name = method_name(cfg)
         out["runs"][run] = {"method": name, "k": cfg.flow.k, "sigma0": cfg.flow.sigma0}
         for split in EVAL_SPLITS:
-            demos = load_demos(args.test_data, split, cfg.flow.horizon, cfg.model.image_size,
-                               cfg.data.zero_shot_tasks, test_set=True)
+            demos = cache.get(cfg, split)  # loaded once for runs with the same data settings
             report = drift_report(model, demos, cfg.data.metric_image_size, region=args.region)
             out["runs"][run][split] = report
             print(format_report(f"{run} ({name})", split, report), flush=True)
