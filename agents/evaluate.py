@@ -12,6 +12,7 @@ means alone cannot say whether two methods differ.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import statistics
 import time
 from pathlib import Path
@@ -28,6 +29,7 @@ from faf_sim.eval.flow_metrics import (
     static_flow,
 )
 from faf_sim.eval.provenance import git_commit
+from faf_sim.eval.seed_means import seed_summary
 
 from .checkpoint import LOSS_LOG_NAME, load_run
 from .config import FlowGenConfig, method_name, with_method
@@ -177,6 +179,18 @@ def paired_differences(per_sample: dict, reference: str, resamples: int, seed: i
     }
 
 
+def seed_groups(configs: dict) -> dict:
+    """`{group: [name, ...]}`: the runs whose configs differ only in the training seed, in
+    the order given; a group is named after its first run. `configs`: `{name: FlowGenConfig}`."""
+    groups: dict = {}
+    keys: dict = {}  # config without its seed -> group name
+    for name, cfg in configs.items():
+        key = dataclasses.replace(cfg, train=dataclasses.replace(cfg.train, seed=0))
+        group = keys.setdefault(key, name)
+        groups.setdefault(group, []).append(name)
+    return groups
+
+
 def evaluate_runs(
     run_dirs,
     data_dir,
@@ -193,7 +207,9 @@ def evaluate_runs(
 ) -> dict:
     """The eval-flow JSON: `{"methods": {name: {"ms", split: {region: {ade, fde, ltdr}}}},
     "per_task": {...}, "paired": {...}, "speed_quality": {...}, "meta": {...}}`; `static` is
-    always included. `test_dir`: score a separately collected test set (seeds disjoint from
+    always included. Runs whose configs differ only in the training seed also get a `seeds`
+    section (`faf_sim.eval.seed_means`): their ADE averaged over the seeds, paired against
+    Flow as Flow's. `test_dir`: score a separately collected test set (seeds disjoint from
     `data_dir`'s, checked) instead of `data_dir`'s held-out seeds. The speed-quality curve
     uses at most `curve_max_samples` in-domain samples (every task kept)."""
     commit = git_commit(mark_dirty=True)  # read before the (long) evaluation, like `faf-sim eval`
@@ -272,6 +288,23 @@ def evaluate_runs(
         "samples where the method's ADE is above the reference's",
         "methods": paired_differences(samples, reference, resamples, seed),
     }
+    groups = seed_groups({name: cfg for name, (_, cfg, _) in loaded.items()})
+    if any(len(names) > 1 for names in groups.values()):
+        # several training seeds of a method: its per-sample ADE averaged over them
+        groups["static"] = ["static"]
+        results["seeds"] = seed_summary(
+            samples,
+            groups,
+            reference if reference in groups else next(iter(groups)),
+            EVAL_SPLITS,
+            REGIONS,
+            resamples,
+            seed,
+        )
+        for group, names in groups.items():
+            results["seeds"]["groups"][group]["train_seeds"] = [
+                loaded[n][1].train.seed for n in names if n in loaded
+            ]
     in_domain = cache.get(cfg0, "in_domain")
     results["meta"] = {
         "data": str(data_dir),

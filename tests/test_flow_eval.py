@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
-from faf_sim.agents.evaluate import curve_subset, paired_differences, per_task_ade
+from faf_sim.agents.config import preset, with_method
+from faf_sim.agents.evaluate import curve_subset, paired_differences, per_task_ade, seed_groups
 from faf_sim.agents.flow_dataset import check_disjoint_seeds, load_demos
 from faf_sim.agents.synthetic_data import write_task_file
 from faf_sim.cli import main
-from faf_sim.eval.flow_report import paired_table, per_task_table, report_markdown
+from faf_sim.eval.flow_report import paired_table, per_task_table, report_markdown, seeds_table
+from faf_sim.eval.seed_means import seed_summary
 
 R = 32  # synthetic image size [px]
 ZERO_SHOT = ("StackCup",)
@@ -83,6 +86,54 @@ def test_per_task_ade_and_paired_differences():
     assert "| A | 2.00 |" in table and "| B | - |" in table
 
 
+def _with_train(cfg, **values):
+    return dataclasses.replace(cfg, train=dataclasses.replace(cfg.train, **values))
+
+
+def test_seed_groups_join_runs_that_differ_only_in_the_seed():
+    faf = preset("tiny")
+    k0 = with_method(faf, "faf", k=0.0)
+    configs = {
+        "faf": faf,
+        "faf_k0": k0,
+        "faf@s1": _with_train(faf, seed=1),
+        "faf@lr": _with_train(faf, seed=1, lr=1.0),  # another config, not another seed
+        "faf_k0@s7": _with_train(k0, seed=7),
+    }
+    assert seed_groups(configs) == {
+        "faf": ["faf", "faf@s1"],
+        "faf_k0": ["faf_k0", "faf_k0@s7"],
+        "faf@lr": ["faf@lr"],
+    }
+
+
+def test_seed_summary_averages_each_sample_over_the_seeds_before_pairing():
+    splits, regions = ("in_domain",), ("all", "ee_exact")
+    per_sample = {
+        "faf": {"in_domain": _scores([1.0, 2.0, np.nan])},
+        "faf@s1": {"in_domain": _scores([3.0, 2.0, np.nan])},
+        "k0": {"in_domain": _scores([2.0, 5.0, np.nan])},
+        "k0@s1": {"in_domain": _scores([2.0, 1.0, np.nan])},
+    }
+    groups = {"faf": ["faf", "faf@s1"], "k0": ["k0", "k0@s1"]}
+    section = seed_summary(per_sample, groups, "faf", splits, regions, resamples=200)
+    faf = section["groups"]["faf"]["in_domain"]["ee_exact"]
+    assert faf["ade_runs"] == [1.5, 2.5] and faf["ade"] == 2.0  # NaN samples left out
+    # seed-averaged samples: faf (2, 2), k0 (2, 3): the difference is 0.5 and k0 worse on one
+    d = section["paired"]["k0"]["in_domain"]["ee_exact"]
+    assert d["diff"] == pytest.approx(0.5) and d["b_worse"] == 1 and d["n"] == 2
+    assert "faf" not in section["paired"]
+    section["groups"]["faf"]["train_seeds"] = [0, 1]
+    for group in section["groups"].values():
+        group["zero_shot"] = group["in_domain"]
+    section["paired"]["k0"]["zero_shot"] = section["paired"]["k0"]["in_domain"]
+    table = seeds_table({"seeds": section})
+    assert "| faf | 0,1 | 2.00 | 1.50 / 2.50 | - |" in table
+    assert "| k0 | - | 2.50 | 3.50 / 1.50 | +0.50 [" in table
+    with pytest.raises(ValueError, match="reference group"):
+        seed_summary(per_sample, groups, "fm", splits, regions)
+
+
 def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):
     monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
     train_dir = _write(tmp_path / "train", 0, demos=(6, 2))
@@ -92,8 +143,14 @@ def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):
     assert main(["train-flow", "--method", "faf", "--out", str(run), *common]) == 0
     cfg = json.loads((run / "config.json").read_text())
     assert "StackCup" in cfg["data"]["zero_shot_tasks"]
+    run_seed1 = tmp_path / "faf_seed1"
+    assert (
+        main(["train-flow", "--method", "faf", "--seed", "1", "--out", str(run_seed1), *common])
+        == 0
+    )
     out = tmp_path / "flow.json"
-    args = ["eval-flow", "--runs", str(run), "--data", str(train_dir), "--json", str(out)]
+    runs = f"{run},{run_seed1}"
+    args = ["eval-flow", "--runs", runs, "--data", str(train_dir), "--json", str(out)]
     assert (
         main([*args, "--test-data", str(test_dir), "--timing-repeats", "1", "--resamples", "50"])
         == 0
@@ -108,8 +165,20 @@ def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):
     static_ade = results["methods"]["static"]["in_domain"]["all"]["ade"]
     assert d["diff"] == pytest.approx(static_ade - faf_ade)  # the mean of the paired differences
     assert set(results["per_task"]["faf"]["zero_shot"]) == {"StackCup"}
+    # the two seeds of faf: one group, whose ADE is the mean of the two runs'
+    seeds = results["seeds"]["groups"]
+    assert seeds["faf"]["runs"] == ["faf", "faf@faf_seed1"] and seeds["faf"]["train_seeds"] == [
+        0,
+        1,
+    ]
+    runs_ade = [results["methods"][n]["in_domain"]["all"]["ade"] for n in seeds["faf"]["runs"]]
+    assert runs_ade[0] != runs_ade[1]  # another seed, another model
+    assert seeds["faf"]["in_domain"]["all"]["ade_runs"] == pytest.approx(runs_ade)
+    d = results["seeds"]["paired"]["static"]["in_domain"]["all"]
+    assert d["diff"] == pytest.approx(static_ade - np.mean(runs_ade))
     markdown = out.with_suffix(".md").read_text()
     assert "ADE against faf, paired" in markdown and "ADE per task" in markdown
+    assert "Over training seeds" in markdown
     assert markdown == report_markdown(results)
     again = tmp_path / "again.md"
     assert main(["flow-report", str(out), "--markdown", str(again)]) == 0

@@ -46,6 +46,27 @@ def paired_table(results: dict, region: str = "ee_exact") -> str:
     return "\n".join(lines)
 
 
+def seeds_table(results: dict, region: str = "ee_exact") -> str:
+    """Rows = methods with their training seeds; per split: ADE averaged over the seeds, each
+    seed's ADE, and the paired difference of the seed-averaged ADE to the reference's."""
+    seeds = results.get("seeds") or {}
+    header = ["Method", "seeds"]
+    for split in EVAL_SPLITS:
+        header += [f"{split} ADE", "per seed", "ΔADE [95% CI]"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for group, entry in seeds.get("groups", {}).items():
+        row = [group, ",".join(str(s) for s in entry.get("train_seeds", [])) or "-"]
+        for split in EVAL_SPLITS:
+            scores = entry[split][region]
+            row += [_num(scores["ade"]), " / ".join(_num(v) for v in scores["ade_runs"])]
+            d = seeds.get("paired", {}).get(group, {}).get(split, {}).get(region)
+            row.append(
+                f"{d['diff']:+.2f} [{d['lo']:+.2f}, {d['hi']:+.2f}]" if d and d["n"] else "-"
+            )
+        lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines)
+
+
 def per_task_table(results: dict, split: str, region: str = "ee_exact") -> str:
     """Rows = tasks of `split`, columns = methods: mean ADE [px] over the task's samples
     ('-' where no sample of the task has points in the region)."""
@@ -86,6 +107,19 @@ def report_markdown(results: dict) -> str:
                 "the two.",
                 "",
                 paired_table(results, region),
+                "",
+            ]
+    if results.get("seeds"):
+        reference = results["seeds"]["reference"]
+        for region in REPORT_REGIONS[:2]:
+            lines += [
+                f"### Over training seeds: {region} (px)",
+                "",
+                "ADE averaged over each method's training seeds (runs that differ only in "
+                "the seed); ΔADE: the paired difference of the seed-averaged per-sample ADE to "
+                f"{reference}'s, with its bootstrap interval over the test samples.",
+                "",
+                seeds_table(results, region),
                 "",
             ]
     if results.get("per_task"):
