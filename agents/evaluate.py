@@ -291,6 +291,7 @@ def evaluate_runs(
     groups = seed_groups({name: cfg for name, (_, cfg, _) in loaded.items()})
     if any(len(names) > 1 for names in groups.values()):
         # several training seeds of a method: its per-sample ADE averaged over them
+        train_seeds = {g: [loaded[n][1].train.seed for n in names] for g, names in groups.items()}
         groups["static"] = ["static"]
         results["seeds"] = seed_summary(
             samples,
@@ -300,11 +301,8 @@ def evaluate_runs(
             REGIONS,
             resamples,
             seed,
+            train_seeds,
         )
-        for group, names in groups.items():
-            results["seeds"]["groups"][group]["train_seeds"] = [
-                loaded[n][1].train.seed for n in names if n in loaded
-            ]
     in_domain = cache.get(cfg0, "in_domain")
     results["meta"] = {
         "data": str(data_dir),

@@ -116,20 +116,22 @@ def test_seed_summary_averages_each_sample_over_the_seeds_before_pairing():
         "k0@s1": {"in_domain": _scores([2.0, 1.0, np.nan])},
     }
     groups = {"faf": ["faf", "faf@s1"], "k0": ["k0", "k0@s1"]}
-    section = seed_summary(per_sample, groups, "faf", splits, regions, resamples=200)
+    seeds = {"faf": [0, 1], "k0": [1, 0]}  # k0's runs were listed seed 1 first
+    section = seed_summary(per_sample, groups, "faf", splits, regions, 200, 0, seeds)
     faf = section["groups"]["faf"]["in_domain"]["ee_exact"]
     assert faf["ade_runs"] == [1.5, 2.5] and faf["ade"] == 2.0  # NaN samples left out
     # seed-averaged samples: faf (2, 2), k0 (2, 3): the difference is 0.5 and k0 worse on one
     d = section["paired"]["k0"]["in_domain"]["ee_exact"]
     assert d["diff"] == pytest.approx(0.5) and d["b_worse"] == 1 and d["n"] == 2
+    # same seed against same seed: k0 seed 0 (run k0@s1: 1.5) - faf seed 0 (1.5); seed 1: 3.5 - 2.5
+    assert d["diff_by_seed"] == {"1": pytest.approx(1.0), "0": pytest.approx(0.0)}
     assert "faf" not in section["paired"]
-    section["groups"]["faf"]["train_seeds"] = [0, 1]
     for group in section["groups"].values():
         group["zero_shot"] = group["in_domain"]
     section["paired"]["k0"]["zero_shot"] = section["paired"]["k0"]["in_domain"]
     table = seeds_table({"seeds": section})
-    assert "| faf | 0,1 | 2.00 | 1.50 / 2.50 | - |" in table
-    assert "| k0 | - | 2.50 | 3.50 / 1.50 | +0.50 [" in table
+    assert "| faf | 0,1 | 2.00 | 1.50 / 2.50 | - | - |" in table
+    assert "| k0 | 1,0 | 2.50 | 3.50 / 1.50 | +0.50 [" in table and "| +1.00 / +0.00 |" in table
     with pytest.raises(ValueError, match="reference group"):
         seed_summary(per_sample, groups, "fm", splits, regions)
 

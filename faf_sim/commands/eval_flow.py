@@ -11,6 +11,8 @@ The committed results (results/flow_cpu.json and .md) come from, with DATA the c
         --data DATA --test-data TEST --json results/flow_cpu.json
 
 Without `--test-data` the in-domain split is DATA's held-out seeds (3 per task at 30 demos).
+Runs that differ only in `train-flow --seed` are also reported together: their ADE averaged
+over the seeds and paired against faf's (the JSON's `seeds` section; results/flow_cpu_seeds).
 """
 
 from __future__ import annotations

@@ -48,11 +48,12 @@ def paired_table(results: dict, region: str = "ee_exact") -> str:
 
 def seeds_table(results: dict, region: str = "ee_exact") -> str:
     """Rows = methods with their training seeds; per split: ADE averaged over the seeds, each
-    seed's ADE, and the paired difference of the seed-averaged ADE to the reference's."""
+    seed's ADE, the paired difference of the seed-averaged ADE to the reference's, and the
+    difference to the reference's run of the same seed, seed by seed."""
     seeds = results.get("seeds") or {}
     header = ["Method", "seeds"]
     for split in EVAL_SPLITS:
-        header += [f"{split} ADE", "per seed", "ΔADE [95% CI]"]
+        header += [f"{split} ADE", "per seed", "ΔADE [95% CI]", "Δ per seed"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for group, entry in seeds.get("groups", {}).items():
         row = [group, ",".join(str(s) for s in entry.get("train_seeds", [])) or "-"]
@@ -63,6 +64,8 @@ def seeds_table(results: dict, region: str = "ee_exact") -> str:
             row.append(
                 f"{d['diff']:+.2f} [{d['lo']:+.2f}, {d['hi']:+.2f}]" if d and d["n"] else "-"
             )
+            by_seed = (d or {}).get("diff_by_seed") or {}
+            row.append(" / ".join(f"{v:+.2f}" for v in by_seed.values()) or "-")
         lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines)
 
@@ -117,7 +120,9 @@ def report_markdown(results: dict) -> str:
                 "",
                 "ADE averaged over each method's training seeds (runs that differ only in "
                 "the seed); ΔADE: the paired difference of the seed-averaged per-sample ADE to "
-                f"{reference}'s, with its bootstrap interval over the test samples.",
+                f"{reference}'s, with its bootstrap interval over the test samples; Δ per seed: "
+                f"ADE against {reference}'s run of the same training seed (same initial weights "
+                "and batches).",
                 "",
                 seeds_table(results, region),
                 "",

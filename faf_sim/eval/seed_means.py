@@ -49,35 +49,50 @@ def seed_summary(
     regions,
     resamples: int = 10_000,
     seed: int = 0,
+    train_seeds: dict | None = None,
 ) -> dict:
     """The eval-flow JSON's `seeds` section.
 
-    `{"reference": group, "groups": {group: {"runs": [...], split: {region: {"ade": mean of
-    the run means, "ade_runs": [run mean, ...]}}}}, "paired": {group: {split: {region:
-    paired_bootstrap(reference's seed-mean ADE, group's seed-mean ADE)}}}}`."""
+    `{"reference": group, "groups": {group: {"runs": [...], "train_seeds": [...], split:
+    {region: {"ade": mean of the run means, "ade_runs": [run mean, ...]}}}}, "paired": {group:
+    {split: {region: paired_bootstrap(reference's seed-mean ADE, group's seed-mean ADE) +
+    "diff_by_seed"}}}}`.
+
+    `train_seeds`: `{group: [seed of each run]}`. Runs of two methods with the same training
+    seed start from the same weights and see the same batches (the seed fixes both), so
+    `diff_by_seed` = `{seed: ADE(group's run) − ADE(reference's run)}` for the seeds both
+    groups have is a difference under common random numbers: whether its sign holds from seed
+    to seed is what the pooled interval cannot show."""
     if reference not in groups:
         raise ValueError(f"reference group {reference!r} is not among {sorted(groups)}")
+    train_seeds = train_seeds or {}
     means = seed_mean_scores(per_sample, groups, splits, regions)
     section: dict = {"reference": reference, "groups": {}, "paired": {}}
     for group, names in groups.items():
-        entry: dict = {"runs": list(names)}
+        entry: dict = {"runs": list(names), "train_seeds": list(train_seeds.get(group, []))}
         for split in splits:
             entry[split] = {}
             for region in regions:
                 runs = [_mean_valid(per_sample[n][split][region]["ade"]) for n in names]
                 entry[split][region] = {"ade": float(np.mean(runs)), "ade_runs": runs}
         section["groups"][group] = entry
-        if group != reference:
-            section["paired"][group] = {
-                split: {
-                    region: paired_bootstrap(
-                        means[reference][split][region],
-                        means[group][split][region],
-                        resamples=resamples,
-                        seed=seed,
-                    )
-                    for region in regions
-                }
-                for split in splits
-            }
+    ref = section["groups"][reference]
+    for group, entry in section["groups"].items():
+        if group == reference:
+            continue
+        common = [s for s in entry["train_seeds"] if s in ref["train_seeds"]]
+        section["paired"][group] = {}
+        for split in splits:
+            section["paired"][group][split] = {}
+            for region in regions:
+                d = paired_bootstrap(
+                    means[reference][split][region],
+                    means[group][split][region],
+                    resamples=resamples,
+                    seed=seed,
+                )
+                run_ade = dict(zip(entry["train_seeds"], entry[split][region]["ade_runs"]))
+                ref_ade = dict(zip(ref["train_seeds"], ref[split][region]["ade_runs"]))
+                d["diff_by_seed"] = {str(s): run_ade[s] - ref_ade[s] for s in common}
+                section["paired"][group][split][region] = d
     return section
