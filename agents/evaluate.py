@@ -288,10 +288,11 @@ def evaluate_runs(
         "samples where the method's ADE is above the reference's",
         "methods": paired_differences(samples, reference, resamples, seed),
     }
-    groups = seed_groups({name: cfg for name, (_, cfg, _) in loaded.items()})
+    configs = {name: cfg for name, (_, cfg, _) in loaded.items()}
+    groups = seed_groups(configs)
     if any(len(names) > 1 for names in groups.values()):
         # several training seeds of a method: its per-sample ADE averaged over them
-        train_seeds = {g: [loaded[n][1].train.seed for n in names] for g, names in groups.items()}
+        train_seeds = {g: [configs[n].train.seed for n in names] for g, names in groups.items()}
         groups["static"] = ["static"]
         results["seeds"] = seed_summary(
             samples,

@@ -123,7 +123,8 @@ def test_seed_summary_averages_each_sample_over_the_seeds_before_pairing():
     # seed-averaged samples: faf (2, 2), k0 (2, 3): the difference is 0.5 and k0 worse on one
     d = section["paired"]["k0"]["in_domain"]["ee_exact"]
     assert d["diff"] == pytest.approx(0.5) and d["b_worse"] == 1 and d["n"] == 2
-    # same seed against same seed: k0 seed 0 (run k0@s1: 1.5) - faf seed 0 (1.5); seed 1: 3.5 - 2.5
+    # same seed against same seed: seed 1 is runs k0 (3.5) and faf@s1 (2.5), seed 0 is runs
+    # k0@s1 (1.5) and faf (1.5)
     assert d["diff_by_seed"] == {"1": pytest.approx(1.0), "0": pytest.approx(0.0)}
     assert "faf" not in section["paired"]
     for group in section["groups"].values():
@@ -169,10 +170,8 @@ def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):
     assert set(results["per_task"]["faf"]["zero_shot"]) == {"StackCup"}
     # the two seeds of faf: one group, whose ADE is the mean of the two runs'
     seeds = results["seeds"]["groups"]
-    assert seeds["faf"]["runs"] == ["faf", "faf@faf_seed1"] and seeds["faf"]["train_seeds"] == [
-        0,
-        1,
-    ]
+    assert seeds["faf"]["runs"] == ["faf", "faf@faf_seed1"]
+    assert seeds["faf"]["train_seeds"] == [0, 1]
     runs_ade = [results["methods"][n]["in_domain"]["all"]["ade"] for n in seeds["faf"]["runs"]]
     assert runs_ade[0] != runs_ade[1]  # another seed, another model
     assert seeds["faf"]["in_domain"]["all"]["ade_runs"] == pytest.approx(runs_ade)

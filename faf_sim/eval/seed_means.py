@@ -13,12 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .bootstrap import paired_bootstrap
-
-
-def _mean_valid(values: np.ndarray) -> float:
-    """Mean over the samples whose region is not empty (as `flow_metrics.mean_scores`)."""
-    valid = ~np.isnan(values)
-    return float(values[valid].mean()) if valid.any() else float("nan")
+from .flow_metrics import mean_scores
 
 
 def seed_mean_scores(per_sample: dict, groups: dict, splits, regions) -> dict:
@@ -71,9 +66,10 @@ def seed_summary(
     for group, names in groups.items():
         entry: dict = {"runs": list(names), "train_seeds": list(train_seeds.get(group, []))}
         for split in splits:
+            run_means = [mean_scores(per_sample[n][split]) for n in names]
             entry[split] = {}
             for region in regions:
-                runs = [_mean_valid(per_sample[n][split][region]["ade"]) for n in names]
+                runs = [m[region]["ade"] for m in run_means]
                 entry[split][region] = {"ade": float(np.mean(runs)), "ade_runs": runs}
         section["groups"][group] = entry
     ref = section["groups"][reference]
