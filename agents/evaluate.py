@@ -31,6 +31,7 @@ from faf_sim.eval.flow_metrics import (
 from faf_sim.eval.provenance import git_commit
 from faf_sim.eval.seed_means import seed_summary
 
+from . import train_data
 from .checkpoint import LOSS_LOG_NAME, load_run
 from .config import FlowGenConfig, method_name, with_method
 from .flow_dataset import (
@@ -179,14 +180,23 @@ def paired_differences(per_sample: dict, reference: str, resamples: int, seed: i
     }
 
 
-def seed_groups(configs: dict) -> dict:
+def seed_groups(configs: dict, data: dict | None = None) -> dict:
     """`{group: [name, ...]}`: the runs whose configs differ only in the training seed, in
-    the order given; a group is named after its first run. `configs`: `{name: FlowGenConfig}`."""
+    the order given; a group is named after its first run. `configs`: `{name: FlowGenConfig}`;
+    `data`: `{name: digest of its training data}` (`agents/train_data`; missing or None =
+    unknown), runs on different known data are never one group. A run whose seed its group
+    already has is not a replicate (another run of the same seed): it starts a group."""
+    data = data or {}
     groups: dict = {}
-    keys: dict = {}  # config without its seed -> group name
+    keys: dict = {}  # (config without its seed, data) -> group name
     for name, cfg in configs.items():
-        key = dataclasses.replace(cfg, train=dataclasses.replace(cfg.train, seed=0))
-        group = keys.setdefault(key, name)
+        key = (
+            dataclasses.replace(cfg, train=dataclasses.replace(cfg.train, seed=0)),
+            data.get(name),
+        )
+        group = keys.get(key)
+        if group is None or cfg.train.seed in {configs[n].train.seed for n in groups[group]}:
+            keys[key] = group = name
         groups.setdefault(group, []).append(name)
     return groups
 
@@ -289,7 +299,10 @@ def evaluate_runs(
         "methods": paired_differences(samples, reference, resamples, seed),
     }
     configs = {name: cfg for name, (_, cfg, _) in loaded.items()}
-    groups = seed_groups(configs)
+    digests = {
+        name: (results["methods"][name]["train"]["data"] or {}).get("sha256") for name in configs
+    }
+    groups = seed_groups(configs, digests)
     if any(len(names) > 1 for names in groups.values()):
         # several training seeds of a method: its per-sample ADE averaged over them
         train_seeds = {g: [configs[n].train.seed for n in names] for g, names in groups.items()}
@@ -322,8 +335,10 @@ def evaluate_runs(
 
 
 def run_summary(run_dir, cfg: FlowGenConfig) -> dict:
-    """What a results table should say of a run: preset, steps, batch, last loss, train time."""
+    """What a results table should say of a run: preset, steps, batch, last loss, train time,
+    and its training data (`agents/train_data`; None for runs from before the record)."""
     out = {"preset": cfg.preset, "steps": cfg.train.steps, "batch_size": cfg.train.batch_size}
+    out["data"] = train_data.summary(train_data.read_record(run_dir))
     log = Path(run_dir) / LOSS_LOG_NAME
     if log.exists():
         with log.open() as f:

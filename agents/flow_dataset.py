@@ -51,6 +51,7 @@ class FlowDemos:
     image_px: np.ndarray  # (M,) data image size R [px]
     task: list[str]  # (M,)
     demo: list[str]  # (M,)
+    seed: np.ndarray  # (M,) int64: the episode seed of each sample's demo
 
     def __len__(self) -> int:
         return len(self.task)
@@ -133,7 +134,8 @@ def load_demos(
     `test_set`: `data_dir` holds test demos only (see the module docstring)."""
     if split not in SPLITS:
         raise ValueError(f"unknown split {split!r}; expected one of {SPLITS}")
-    cols = {k: [] for k in ("image", "goal", "tracks", "visible", "ee", "px", "task", "demo")}
+    keys = ("image", "goal", "tracks", "visible", "ee", "px", "task", "demo", "seed")
+    cols = {k: [] for k in keys}
     for task, path in task_files(data_dir).items():
         with h5py.File(path, "r") as f:
             for name in split_demo_names(f, split, task in zero_shot_tasks, test_set):
@@ -149,6 +151,7 @@ def load_demos(
                 cols["px"].append(rgb.shape[0])
                 cols["task"].append(task)
                 cols["demo"].append(name)
+                cols["seed"].append(int(g.attrs["seed"]))
                 if max_demos and len(cols["task"]) >= max_demos:
                     break
         if max_demos and len(cols["task"]) >= max_demos:
@@ -167,6 +170,7 @@ def load_demos(
         image_px=np.asarray(cols["px"], dtype=np.float32),
         task=cols["task"],
         demo=cols["demo"],
+        seed=np.asarray(cols["seed"], dtype=np.int64),
     )
 
 

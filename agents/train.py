@@ -29,6 +29,7 @@ from .checkpoint import CONFIG_NAME, LOSS_LOG_NAME, load_checkpoint, save_checkp
 from .config import FlowGenConfig, from_dict
 from .flow_dataset import FlowDataset, collate, load_demos
 from .models import build_model
+from .train_data import check_same_data, data_record, write_record
 
 LOG_FIELDS = ("step", "loss", "lr", "samples_per_s", "elapsed_s")
 
@@ -109,6 +110,8 @@ def train(
     demos = load_demos(
         data_dir, "train", cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks
     )
+    record = data_record(data_dir, demos)
+    check_same_data(out, record)
     dataset = FlowDataset(demos)
     per_rank = tc.batch_size // world
     sampler = DistributedSampler(dataset, num_replicas=world, rank=rank, seed=tc.seed)
@@ -140,6 +143,8 @@ def train(
         sched.load_state_dict(resumed["scheduler"])
         step = int(resumed["step"])
         torch.set_rng_state(resumed["rng"][rank] if world > 1 else resumed["rng"])
+    if rank == 0:
+        write_record(out, record, step)
     net = model
     if world > 1:
         net = DistributedDataParallel(model, device_ids=[local_rank] if device != "cpu" else None)

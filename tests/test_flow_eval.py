@@ -107,6 +107,28 @@ def test_seed_groups_join_runs_that_differ_only_in_the_seed():
     }
 
 
+def test_seed_groups_keep_apart_other_data_and_repeated_seeds():
+    faf = preset("tiny")
+    configs = {
+        "faf": faf,
+        "faf@s1": _with_train(faf, seed=1),
+        "faf@x3": faf,  # seed 0 again, trained on other data
+        "faf@x3s1": _with_train(faf, seed=1),
+        "faf@old": _with_train(faf, seed=2),  # no record of its data
+    }
+    data = {"faf": "a", "faf@s1": "a", "faf@x3": "b", "faf@x3s1": "b"}
+    assert seed_groups(configs, data) == {
+        "faf": ["faf", "faf@s1"],
+        "faf@x3": ["faf@x3", "faf@x3s1"],
+        "faf@old": ["faf@old"],
+    }
+    # without the data, a second seed-0 run is not a replicate of the first: a new group
+    assert seed_groups({"faf": faf, "faf@s1": configs["faf@s1"], "faf@x3": faf}) == {
+        "faf": ["faf", "faf@s1"],
+        "faf@x3": ["faf@x3"],
+    }
+
+
 def test_seed_summary_averages_each_sample_over_the_seeds_before_pairing():
     splits, regions = ("in_domain",), ("all", "ee_exact")
     per_sample = {

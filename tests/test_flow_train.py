@@ -15,7 +15,7 @@ import torch
 
 from faf_sim.agents.checkpoint import CHECKPOINT_NAME, load_run
 from faf_sim.agents.config import preset, with_method
-from faf_sim.agents.evaluate import predict, score
+from faf_sim.agents.evaluate import predict, run_summary, score
 from faf_sim.agents.flow_dataset import (
     FlowDataset,
     frame_indices,
@@ -26,6 +26,7 @@ from faf_sim.agents.flow_dataset import (
 from faf_sim.agents.models import build_model
 from faf_sim.agents.synthetic_data import write_task_file
 from faf_sim.agents.train import EMA, lr_factor, train
+from faf_sim.agents.train_data import demos_digest, read_record
 from faf_sim.cli import main
 from faf_sim.eval.flow_metrics import static_flow
 
@@ -183,6 +184,26 @@ def test_save_load_gives_identical_outputs(data_dir, tmp_path):
     untrained = build_model(cfg).eval()
     other = untrained.generate(batch, steps=5, generator=torch.Generator().manual_seed(3))
     assert not torch.equal(outs[0], other)
+
+
+def test_run_records_its_training_data_and_refuses_other_data_on_resume(data_dir, tmp_path):
+    cfg = _cfg("faf", steps=2)
+    train(cfg, data_dir, tmp_path / "run", stop_after=1, progress=False)
+    record = read_record(tmp_path / "run")
+    demos = load_demos(data_dir, "train", cfg.flow.horizon, cfg.model.image_size, ZERO_SHOT)
+    assert record["samples"] == len(demos) == 8 and record["recorded_at_step"] == 0
+    assert record["tasks"] == {"BinPicking": {"samples": 8, "seeds": list(range(8))}}
+    assert record["sha256"] == demos_digest(demos)
+    # other data: one more BinPicking demo, so another training split
+    other = tmp_path / "other"
+    other.mkdir()
+    write_task_file(other / "BinPicking.hdf5", "BinPicking", 11, R)
+    with pytest.raises(ValueError, match="was trained on"):
+        train(cfg, other, tmp_path / "run", progress=False)
+    assert torch.load(tmp_path / "run" / CHECKPOINT_NAME, weights_only=False)["step"] == 1
+    train(cfg, data_dir, tmp_path / "run", progress=False)  # the same data resumes
+    summary = run_summary(tmp_path / "run", cfg)["data"]
+    assert summary["samples"] == 8 and summary["samples_per_task"] == {"BinPicking": 8}
 
 
 @pytest.mark.parametrize("shift_px", [0, 2])
