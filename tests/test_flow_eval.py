@@ -202,6 +202,11 @@ def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):
     markdown = out.with_suffix(".md").read_text()
     assert "ADE against faf, paired" in markdown and "ADE per task" in markdown
     assert "Over training seeds" in markdown
+    # each run's training data, recorded by train-flow: BinPicking's 6 demos less valid and test
+    data = results["methods"]["faf"]["train"]["data"]
+    assert data["data_dir"] == str(train_dir.resolve()) and data["samples"] == 4
+    assert data["sha256"] == results["methods"]["faf@faf_seed1"]["train"]["data"]["sha256"]
+    assert f"| faf | {run} | 2 of 2 | {train_dir.resolve()} | 4 |" in markdown
     assert markdown == report_markdown(results)
     again = tmp_path / "again.md"
     assert main(["flow-report", str(out), "--markdown", str(again)]) == 0

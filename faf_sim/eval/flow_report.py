@@ -83,6 +83,27 @@ def per_task_table(results: dict, split: str, region: str = "ee_exact") -> str:
     return "\n".join(lines)
 
 
+def runs_table(results: dict) -> str:
+    """One row per trained method: its run directory, steps, training data and time."""
+    lines = [
+        "| method | run | steps | training data | samples | last loss | train min |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, entry in results["methods"].items():
+        train = entry.get("train")
+        if not train:
+            continue  # static
+        data = train.get("data") or {}
+        minutes = train.get("train_s")
+        lines.append(
+            f"| {name} | {entry.get('run', '-')} | {train.get('trained_steps', '-')} of "
+            f"{train['steps']} | {data.get('data_dir', 'not recorded')} | "
+            f"{data.get('samples', '-')} | {_num(train.get('last_loss'), 5)} | "
+            f"{_num(minutes / 60 if minutes is not None else None, 1)} |"
+        )
+    return "\n".join(lines)
+
+
 def report_markdown(results: dict) -> str:
     """The whole eval-flow report as Markdown."""
     meta = results.get("meta", {})
@@ -141,4 +162,6 @@ def report_markdown(results: dict) -> str:
             for p in points
         ]
         lines.append("")
+    if any(entry.get("train") for entry in results["methods"].values()):
+        lines += ["### Runs", "", runs_table(results), ""]
     return "\n".join(lines)
