@@ -18,13 +18,13 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from faf_sim.agents.checkpoint import load_run
 from faf_sim.agents.config import method_name
 from faf_sim.agents.evaluate import DemoCache, curve_subset, predict, score
 from faf_sim.agents.flow_dataset import check_disjoint_seeds
+from faf_sim.eval.flow_metrics import static_flow
 from faf_sim.eval.provenance import git_commit
 
 SPLITS = ("train", "in_domain")
@@ -71,10 +71,12 @@ def main(argv=None) -> int:
             demos = every.subset(curve_subset(every, args.max_samples))
             pred = predict(model, demos, 16, "cpu", 0, **({"steps": steps} if steps else {}))
             entry[split] = {"samples": len(demos), "ade": _ade(score(pred, demos, cfg))}
-            static = np.repeat(demos.tracks_px[:, :1], demos.tracks_px.shape[1], axis=1)
-            out["static"].setdefault(
-                split, {"samples": len(demos), "ade": _ade(score(static, demos, cfg))}
-            )
+            if split not in out["static"]:  # the runs share their data settings: once
+                static = static_flow(demos.tracks_px[:, 0], cfg.flow.horizon)
+                out["static"][split] = {
+                    "samples": len(demos),
+                    "ade": _ade(score(static, demos, cfg)),
+                }
         out["runs"][run] = entry
         print(
             f"{run} ({entry['method']}, {entry['generation_steps']} calls): EE-exact ADE "
