@@ -116,18 +116,22 @@ def time_round_robin(models: dict, device="cpu", repeats=20, warmup=3) -> dict:
 
 class DemoCache:
     """Splits loaded once per (horizon, image size, zero-shot tasks), from the training data
-    (its held-out seeds and tasks) or from a separately collected test set."""
+    (its held-out seeds and tasks) or from a separately collected test set. `validation`:
+    the in-domain split is the data's validation demos (`mask/valid`) instead of its test
+    demos, so that hyperparameters can be chosen without looking at a test set."""
 
-    def __init__(self, data_dir, max_demos=None, test_dir=None):
+    def __init__(self, data_dir, max_demos=None, test_dir=None, validation=False):
+        if validation and test_dir is not None:
+            raise ValueError("validation scores the training data's own splits: no test_dir")
         self.data_dir, self.max_demos, self._cache = data_dir, max_demos, {}
-        self.test_dir = test_dir
+        self.test_dir, self.validation = test_dir, validation
 
     def get(self, cfg: FlowGenConfig, split: str) -> FlowDemos:
         key = (cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks, split)
         if key not in self._cache:
             self._cache[key] = load_demos(
                 self.test_dir or self.data_dir,
-                split,
+                "valid" if self.validation and split == "in_domain" else split,
                 *key[:3],
                 max_demos=self.max_demos,
                 test_set=self.test_dir is not None,
@@ -214,18 +218,22 @@ def evaluate_runs(
     test_dir=None,
     curve_max_samples=60,
     resamples=10_000,
+    validation=False,
 ) -> dict:
     """The eval-flow JSON: `{"methods": {name: {"ms", split: {region: {ade, fde, ltdr}}}},
     "per_task": {...}, "paired": {...}, "speed_quality": {...}, "meta": {...}}`; `static` is
     always included. Runs whose configs differ only in the training seed also get a `seeds`
     section (`faf_sim.eval.seed_means`): their ADE averaged over the seeds, paired against
     Flow as Flow's. `test_dir`: score a separately collected test set (seeds disjoint from
-    `data_dir`'s, checked) instead of `data_dir`'s held-out seeds. The speed-quality curve
-    uses at most `curve_max_samples` in-domain samples (every task kept)."""
+    `data_dir`'s, checked) instead of `data_dir`'s held-out seeds; `validation`: score
+    `data_dir`'s validation seeds as in-domain instead (for model selection; its zero-shot
+    split is then `data_dir`'s held-out tasks, which a run with `test_dir` never scores).
+    The speed-quality curve uses at most `curve_max_samples` in-domain samples (every task
+    kept)."""
     commit = git_commit(mark_dirty=True)  # read before the (long) evaluation, like `faf-sim eval`
     if test_dir is not None:
         check_disjoint_seeds(data_dir, test_dir)
-    cache = DemoCache(data_dir, max_demos, test_dir)
+    cache = DemoCache(data_dir, max_demos, test_dir, validation)
     results: dict = {"methods": {}, "per_task": {}, "paired": {}, "speed_quality": {}}
     samples: dict = {}  # name -> split -> per-sample scores
     cfg0 = None
@@ -318,9 +326,12 @@ def evaluate_runs(
             train_seeds,
         )
     in_domain = cache.get(cfg0, "in_domain")
+    # where the in-domain samples came from: a separate test set, or the data's own mask
+    in_domain_split = "test set" if test_dir is not None else ("valid" if validation else "test")
     results["meta"] = {
         "data": str(data_dir),
         "test_data": None if test_dir is None else str(test_dir),
+        "in_domain_split": in_domain_split,
         "metric_image_px": cfg0.data.metric_image_size,
         "ltdr": f"fraction in [0, 1], thresholds 1..{cfg0.data.ltdr_max_px} px, dist < m",
         "table_region": "ee_exact",

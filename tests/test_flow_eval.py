@@ -9,7 +9,13 @@ import numpy as np
 import pytest
 
 from faf_sim.agents.config import preset, with_method
-from faf_sim.agents.evaluate import curve_subset, paired_differences, per_task_ade, seed_groups
+from faf_sim.agents.evaluate import (
+    DemoCache,
+    curve_subset,
+    paired_differences,
+    per_task_ade,
+    seed_groups,
+)
 from faf_sim.agents.flow_dataset import check_disjoint_seeds, load_demos
 from faf_sim.agents.synthetic_data import write_task_file
 from faf_sim.cli import main
@@ -42,6 +48,24 @@ def test_a_test_set_scores_every_demo_and_must_not_repeat_training_seeds(tmp_pat
     overlapping = _write(tmp_path / "overlap", 3)  # seed 3 is a training seed
     with pytest.raises(ValueError, match=r"BinPicking: \[3\]"):
         check_disjoint_seeds(train_dir, overlapping)
+
+
+def test_validation_scores_the_valid_seeds_and_refuses_a_test_set(tmp_path):
+    train_dir = _write(tmp_path / "train", 0, demos=(6, 2))  # BinPicking: 4 train, 1 valid, 1 test
+    cfg = dataclasses.replace(
+        preset("tiny"), data=dataclasses.replace(preset("tiny").data, zero_shot_tasks=ZERO_SHOT)
+    )
+    valid = DemoCache(train_dir, validation=True).get(cfg, "in_domain")
+    test = DemoCache(train_dir).get(cfg, "in_domain")
+    assert set(valid.seed) == {4} and set(test.seed) == {5}  # demo_4 is mask/valid, demo_5 test
+    # the zero-shot split is the held-out task's demos either way
+    zero_shot = DemoCache(train_dir, validation=True).get(cfg, "zero_shot")
+    assert set(zero_shot.task) == {"StackCup"} and set(zero_shot.seed) == {0, 1}
+    with pytest.raises(ValueError, match="no test_dir"):
+        DemoCache(train_dir, test_dir=train_dir, validation=True)
+    args = ["eval-flow", "--runs", "x", "--data", str(train_dir), "--json", str(tmp_path / "j")]
+    with pytest.raises(SystemExit):  # argparse: not allowed with --test-data
+        main([*args, "--validation", "--test-data", str(train_dir)])
 
 
 @pytest.fixture(scope="module")
@@ -231,3 +255,11 @@ def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):
             ]
         )
     assert not bad.exists()
+    # --validation: the same runs on the training data's mask/valid and its held-out task
+    val = tmp_path / "val.json"
+    val_args = ["eval-flow", "--runs", runs, "--data", str(train_dir), "--json", str(val)]
+    assert main([*val_args, "--validation", "--timing-repeats", "1", "--resamples", "50"]) == 0
+    val_results = json.loads(val.read_text())
+    assert val_results["meta"]["in_domain_split"] == "valid"
+    assert val_results["meta"]["samples"] == {"in_domain": 1, "zero_shot": 2}  # demo_4; StackCup
+    assert "validation: in_domain = mask/valid" in val.with_suffix(".md").read_text()

@@ -10,7 +10,9 @@ The committed results (results/flow_cpu.json and .md) come from, with DATA the c
     faf-sim eval-flow --runs runs/faf,runs/fm,runs/diffusion,runs/faf_k0,runs/faf_sigma0 \
         --data DATA --test-data TEST --json results/flow_cpu.json
 
-Without `--test-data` the in-domain split is DATA's held-out seeds (3 per task at 30 demos).
+Without `--test-data` the in-domain split is DATA's held-out seeds (3 per task at 30 demos);
+with `--validation` it is DATA's validation seeds (another 3 per task), for choosing
+hyperparameters such as `--k` and `--sigma0` without looking at either test split.
 Runs that differ only in `train-flow --seed` are also reported together: their ADE averaged
 over the seeds and paired against faf's (the JSON's `seeds` section; results/flow_cpu_seeds).
 """
@@ -39,12 +41,19 @@ def register(subparsers) -> None:
     p.add_argument("--device", default="cpu")
     p.add_argument("--batch-size", type=int, default=32)
     p.add_argument("--timing-repeats", type=int, default=20)
-    p.add_argument(
+    held_out = p.add_mutually_exclusive_group()
+    held_out.add_argument(
         "--test-data",
         default=None,
         help="score this separately collected test set (e.g. collect --seed-start 1000): every "
         "demo of a training task is in-domain, of a held-out task zero-shot; its seeds must "
         "not be in --data",
+    )
+    held_out.add_argument(
+        "--validation",
+        action="store_true",
+        help="score --data's validation demos (mask/valid) as in-domain and its held-out "
+        "tasks as zero-shot: for choosing hyperparameters without the test set",
     )
     p.add_argument("--max-demos", type=int, default=None, help="cap samples per split")
     p.add_argument(
@@ -85,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
         test_dir=resolve_data_dir(args.test_data) if args.test_data else None,
         curve_max_samples=args.curve_samples,
         resamples=args.resamples,
+        validation=args.validation,
     )
     results["meta"]["command"] = "faf-sim " + shlex.join(sys.argv[1:])
     out = Path(args.json)

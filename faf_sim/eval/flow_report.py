@@ -114,7 +114,12 @@ def report_markdown(results: dict) -> str:
         lines += [
             "Samples: "
             + ", ".join(f"{split} {n}" for split, n in samples.items())
-            + (f" (test set {meta['test_data']})" if meta.get("test_data") else ""),
+            + (f" (test set {meta['test_data']})" if meta.get("test_data") else "")
+            + (
+                " (validation: in_domain = mask/valid of the training data)"
+                if meta.get("in_domain_split") == "valid"
+                else ""
+            ),
             "",
         ]
     for region in REPORT_REGIONS:
