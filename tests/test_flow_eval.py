@@ -64,8 +64,9 @@ def test_validation_scores_the_valid_seeds_and_refuses_a_test_set(tmp_path):
     with pytest.raises(ValueError, match="no test_dir"):
         DemoCache(train_dir, test_dir=train_dir, validation=True)
     args = ["eval-flow", "--runs", "x", "--data", str(train_dir), "--json", str(tmp_path / "j")]
-    with pytest.raises(SystemExit):  # argparse: not allowed with --test-data
+    with pytest.raises(SystemExit) as refused:  # argparse: not allowed with --test-data
         main([*args, "--validation", "--test-data", str(train_dir)])
+    assert refused.value.code == 2
 
 
 @pytest.fixture(scope="module")
