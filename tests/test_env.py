@@ -211,3 +211,23 @@ def test_head_cameras_do_not_see_the_head():
     free.lookat[:] = env.data.body("head_tilt_link").xpos
     free.distance, free.azimuth, free.elevation = 1.0, 180.0, -10.0
     assert np.isin(renderer.segmentation(env.data, free), head_geoms).any()
+
+
+def test_diverged_physics_raises_instead_of_a_silent_reset(tmp_path, monkeypatch):
+    from faf_sim.envs.base_env import PhysicsDivergedError
+
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning to ./MUJOCO_LOG.TXT
+    env = gym.make(ENV_ID).unwrapped
+    env.reset(seed=0)
+    hold = env.ee_pose().astype(np.float32)
+    action = np.concatenate([hold, [0.0]]).astype(np.float32)
+    env.step(action)  # a healthy step does not raise
+    env.data.qvel[0] = np.nan  # e.g. a blown-up contact
+    with pytest.raises(PhysicsDivergedError, match="velocity at DOF 0"):
+        env.step(action)
+    with pytest.raises(PhysicsDivergedError):  # still unusable until reset
+        env.step(action)
+    assert (tmp_path / "MUJOCO_LOG.TXT").exists()
+    env.reset(seed=0)
+    env.step(action)
+    env.close()

@@ -25,6 +25,21 @@ from faf_sim.scene.assets import asset_path
 
 OBS_MODES = ("state", "rgb", "rgbd")
 CONTROL_MODES = ("ee_pose", "joint")
+# MuJoCo's checks for a diverged simulation: on a NaN, Inf or huge qpos / qvel / qacc it warns
+# (and writes MUJOCO_LOG.TXT) and then *resets mjData to the model's defaults* and goes on.
+_DIVERGENCE_WARNINGS = {
+    mujoco.mjtWarning.mjWARN_BADQPOS: "position",
+    mujoco.mjtWarning.mjWARN_BADQVEL: "velocity",
+    mujoco.mjtWarning.mjWARN_BADQACC: "acceleration",
+}
+
+
+class PhysicsDivergedError(RuntimeError):
+    """The simulation diverged and MuJoCo reset its state: the episode cannot go on.
+
+    Raised by `reset` and `step` instead of returning the observation of a silently reset
+    scene (whose "success" would then be judged from the model's default pose). The env needs
+    a `reset` before it is stepped again."""
 
 
 def set_free_pose(data: mujoco.MjData, qpos_adr: int, dof_adr: int, pos, quat) -> None:
@@ -65,6 +80,11 @@ class FafEnv(gym.Env):
     whole-body IK could not reach this step, kinematically), `ee_pos_error_m` /
     `ee_rot_error_rad` (target vs the grasp site after physics), `action_clipped`, and
     on reset `instruction`.
+
+    ## Divergence
+    If the physics diverges (MuJoCo's NaN / Inf checks on qpos, qvel and qacc), `reset` and
+    `step` raise `PhysicsDivergedError` instead of going on from MuJoCo's automatic reset of
+    the state; the env needs a `reset` after it.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -215,6 +235,7 @@ class FafEnv(gym.Env):
         mujoco.mj_step(
             self.model, self.data, nstep=int(round(self.settle_time_s / self.model.opt.timestep))
         )
+        self._check_diverged("reset", seed)
         self._place_fixed_camera()
         self._last_target_pose = self.ee_pose()
         obs = self._get_obs()
@@ -233,12 +254,25 @@ class FafEnv(gym.Env):
             ik_info = self._joint_targets(action)
         self._apply_joint_target()
         mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+        self._check_diverged("step")
         obs = self._get_obs()
         evaluation = self._evaluate()
         success = bool(evaluation["success"])
         info = {**evaluation, "action_clipped": clipped, **ik_info}
         terminated = success and self.terminate_on_success
         return obs, float(success), terminated, False, info
+
+    def _check_diverged(self, where: str, seed: int | None = None) -> None:
+        """Raise PhysicsDivergedError if MuJoCo reset the state since the last mj_resetData."""
+        for warning, quantity in _DIVERGENCE_WARNINGS.items():
+            stat = self.data.warning[warning]
+            if stat.number:
+                name = self.spec.id if self.spec is not None else type(self).__name__
+                seeded = "" if seed is None else f" (seed {seed})"
+                raise PhysicsDivergedError(
+                    f"{name}: the simulation diverged during {where}{seeded}: NaN, Inf or huge "
+                    f"{quantity} at DOF {stat.lastinfo}; MuJoCo reset the state. Call reset()."
+                )
 
     def _ee_pose_targets(self, action: np.ndarray) -> dict[str, Any]:
         target = action[:7].copy()
