@@ -12,6 +12,14 @@ large as the ones it makes. This module measures both on held-out demos, per flo
   unit direction per point) and g = −⟨v_θ(X) − v_θ(Ξ_h), X − Ξ_h⟩ / |X − Ξ_h|². Eq. 4's
   target has g = k exactly; a k = 0 model should show g ≈ 0.
 
+`kick_report` asks the end-to-end question behind the paper's claim that the feedback term
+"enhances robustness to out-of-distribution samples": displace every region point by δ px at
+one generated step (a kick in a random direction per point) and let generation go on from the
+displaced history. `residual[δ][h]` = |X'_h − X_h| / δ, the part of the kick left at step h
+(1 at the kicked step; Eq. 4's field with k = 1 removes it in one step; a model that has
+learned no pull keeps it, or worse), beside the ADE of the kicked flows against the ground
+truth.
+
 Errors are in pixels of a `metric_px` image (256: the paper's), over the points of a region
 (the exact EE region by default: the points on the hand at frame 0).
 """
@@ -20,12 +28,16 @@ from __future__ import annotations
 
 import functools
 
+import numpy as np
 import torch
+
+from faf_sim.eval.flow_metrics import ade
 
 from .evaluate import batches
 from .flow_dataset import FlowDemos
 
 DEFAULT_DELTAS_PX = (2.0, 6.0, 20.0, 60.0)
+DEFAULT_KICKS_PX = (6.0, 20.0, 60.0)
 
 
 def feedback_gain(velocity_fn, xi_h: torch.Tensor, delta: torch.Tensor, region: torch.Tensor):
@@ -51,8 +63,7 @@ def drift_report(
     """`{"steps", "free_px", "one_step_px", "gain": {δ: [per step]}, "samples"}` for a Flow as
     Flow model (any k, σ0) on `demos`. Steps are h = 1..H−1 (h = 0 is the query grid);
     gains are at h = 0..H−2, the step whose velocity is perturbed."""
-    if region not in ("ee_exact", "all"):
-        raise ValueError(f"region must be 'ee_exact' or 'all', got {region!r}")
+    _region_mask({"point_is_ee": torch.zeros(1, 1, dtype=torch.bool)}, region)  # checks it
     horizon = model.horizon
     px_per_unit = metric_px / 2.0  # normalized [-1, 1] spans the metric image
     gen = torch.Generator().manual_seed(seed)
@@ -64,9 +75,7 @@ def drift_report(
     samples = 0
     for batch in batches(demos, batch_size, "cpu"):
         xi = batch["tracks"]  # (B, H, N, 2) normalized
-        mask = batch["point_is_ee"] if region == "ee_exact" else torch.ones_like(
-            batch["point_is_ee"]
-        )
+        mask = _region_mask(batch, region)
         keep = mask.any(1)
         if not keep.any():
             continue
@@ -99,6 +108,102 @@ def drift_report(
         "one_step_px": (one_sum / count).tolist(),
         "gain": {str(d): (gain_sum[d] / gain_count[d]).tolist() for d in deltas_px},
     }
+
+
+def _region_mask(batch: dict, region: str) -> torch.Tensor:
+    if region not in ("ee_exact", "all"):
+        raise ValueError(f"region must be 'ee_exact' or 'all', got {region!r}")
+    ee = batch["point_is_ee"]  # (B, N) bool
+    return ee if region == "ee_exact" else torch.ones_like(ee)
+
+
+@torch.no_grad()
+def kick_report(
+    model,
+    demos: FlowDemos,
+    metric_px: float = 256.0,
+    kicks_px=DEFAULT_KICKS_PX,
+    kick_step: int = 1,
+    region: str = "ee_exact",
+    batch_size: int = 32,
+    seed: int = 0,
+) -> dict:
+    """`{"steps", "kick_step", "ade_px", "kicked_ade_px": {δ}, "residual": {δ: [per step]},
+    "samples"}` for a Flow as Flow model on `demos`.
+
+    Every point of the region is displaced by δ px in its own random direction at step
+    `kick_step` (1..H−1) of generation; the other points are left alone. `residual` covers
+    steps kick_step..H−1 and is averaged over the region's points; the ADEs are over the same
+    points and all steps. The same directions are used for every model (`seed`)."""
+    horizon = model.horizon
+    if not 1 <= kick_step <= horizon - 1:
+        raise ValueError(f"kick_step must be in 1..{horizon - 1}, got {kick_step}")
+    px_per_unit = metric_px / 2.0  # normalized [-1, 1] spans the metric image
+    gen = torch.Generator().manual_seed(seed)
+    after = horizon - kick_step
+    residual_sum = {d: torch.zeros(after, dtype=torch.float64) for d in kicks_px}
+    kicked_ade = {d: [] for d in kicks_px}
+    clean_ade, points, samples = [], 0.0, 0
+    for batch in batches(demos, batch_size, "cpu"):
+        mask = _region_mask(batch, region)
+        keep = mask.any(1)
+        if not keep.any():
+            continue
+        batch = {key: val[keep] for key, val in batch.items()}
+        mask = mask[keep]
+        samples += int(keep.sum())
+        xi = batch["tracks"]  # (B, H, N, 2) normalized
+        ctx = model.context(batch)
+        flow = model.generate(batch, ctx=ctx)
+        m = mask.double()  # (B, N)
+        points += float(m.sum())
+        clean_ade += _ade_px(flow, xi, mask, px_per_unit)
+        for d in kicks_px:
+            angle = torch.rand(mask.shape, generator=gen) * (2 * torch.pi)
+            unit = torch.stack([angle.cos(), angle.sin()], -1)  # (B, N, 2)
+            offsets = torch.zeros_like(xi)
+            offsets[:, kick_step] = unit * (d / px_per_unit) * mask[..., None]
+            kicked = model.generate(batch, ctx=ctx, offsets=offsets)
+            moved = (kicked[:, kick_step:] - flow[:, kick_step:]).norm(dim=-1)  # (B, after, N)
+            residual_sum[d] += (moved.double() * px_per_unit / d * m[:, None]).sum((0, 2))
+            kicked_ade[d] += _ade_px(kicked, xi, mask, px_per_unit)
+    if not samples:
+        raise ValueError(f"no sample of these demos has points in region {region!r}")
+    return {
+        "region": region,
+        "samples": samples,
+        "kick_step": kick_step,
+        "steps": list(range(kick_step, horizon)),
+        "ade_px": float(np.mean(clean_ade)),
+        "kicked_ade_px": {str(d): float(np.mean(kicked_ade[d])) for d in kicks_px},
+        "residual": {str(d): (residual_sum[d] / points).tolist() for d in kicks_px},
+        # per sample, in demo order, for paired comparisons of runs on the same kicks
+        "ade_increase_per_sample": {
+            str(d): (np.asarray(kicked_ade[d]) - np.asarray(clean_ade)).tolist()
+            for d in kicks_px
+        },
+    }
+
+
+def _ade_px(flow, xi, mask, px_per_unit) -> list[float]:
+    """Per-sample ADE [metric px] over the `mask (B, N)` points (eval-flow's definition)."""
+    scale = px_per_unit  # ADE is translation-invariant: normalized units times px/unit
+    return ade((flow * scale).numpy(), (xi * scale).numpy(), mask.numpy()).tolist()
+
+
+def format_kick_report(name: str, split: str, report: dict) -> str:
+    """A few aligned lines of one kick report, for the terminal."""
+    lines = [
+        f"{name} / {split} ({report['region']}, {report['samples']} samples); kick at step "
+        f"{report['kick_step']}; residual at steps {report['steps'][0]}..{report['steps'][-1]}; "
+        f"ADE {report['ade_px']:.2f} px unkicked"
+    ]
+    for d, res in report["residual"].items():
+        lines.append(
+            f"  kick {float(d):5.1f} px: ADE {report['kicked_ade_px'][d]:7.2f}  residual"
+            + "".join(f"{v:6.2f}" for v in res)
+        )
+    return "\n".join(lines)
 
 
 def format_report(name: str, split: str, report: dict) -> str:

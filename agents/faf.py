@@ -85,9 +85,14 @@ class FlowAsFlow(FlowModel):
         return F.mse_loss(pred, target)
 
     @torch.no_grad()
-    def generate(self, batch: dict, use_cache: bool = True, ctx=None, generator=None):
+    def generate(
+        self, batch: dict, use_cache: bool = True, ctx=None, generator=None, offsets=None
+    ):
         """Eq. 6 from X_0 = query: `(B, H, N, 2)`. `use_cache=False` re-runs the prefix.
 
+        `offsets (B, H, N, 2)`, if given, are added to each step X_h (h ≥ 1) as soon as it is
+        generated, so that every later step sees the displaced history: a kick, for measuring
+        how much of a disturbance the learned feedback removes (agents/drift.py).
         Deterministic: `generator` is accepted for a common interface and unused."""
         x = batch["query"]  # (B, N, 2)
         b, n, _ = x.shape
@@ -104,7 +109,8 @@ class FlowAsFlow(FlowModel):
                 mask = torch.ones(h + 1, h + 1, dtype=torch.bool, device=x.device).tril()
             out = self.trunk(tokens, self.step_condition(ctx, pos), pos, mask, cache)
             velocity = out[:, -1].reshape(b, n, 2)  # (B, N, 2) [per step]
-            flow.append(flow[-1] + velocity)
+            step = flow[-1] + velocity
+            flow.append(step if offsets is None else step + offsets[:, h + 1])
         return torch.stack(flow, dim=1)
 
     def model_calls(self) -> int:

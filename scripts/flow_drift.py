@@ -5,6 +5,11 @@
 
 Prints, per run and split, the generated flow's error per step, the one-step error from the
 ground-truth history, and the learned gain at perturbations of 2-60 px (Eq. 4's is k).
+
+With `--kicks 6,20,60` it also kicks the hand's points during generation (agents/drift.py
+`kick_report`) and prints how much of each kick is left at the later steps, and how much the
+kick raised the ADE; every run after the first is compared with the first on the same kicks
+(paired bootstrap of the ADE increase).
 """
 
 from __future__ import annotations
@@ -14,13 +19,21 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
 import torch
 
 from faf_sim.agents.checkpoint import load_run
 from faf_sim.agents.config import method_name
-from faf_sim.agents.drift import DEFAULT_DELTAS_PX, drift_report, format_report
+from faf_sim.agents.drift import (
+    DEFAULT_DELTAS_PX,
+    drift_report,
+    format_kick_report,
+    format_report,
+    kick_report,
+)
 from faf_sim.agents.evaluate import DemoCache
 from faf_sim.agents.flow_dataset import check_disjoint_seeds
+from faf_sim.eval.bootstrap import paired_bootstrap
 from faf_sim.eval.flow_metrics import EVAL_SPLITS
 from faf_sim.eval.provenance import git_commit
 
@@ -31,6 +44,9 @@ def main(argv=None) -> int:
     parser.add_argument("--data", required=True, help="the training data (for the seed check)")
     parser.add_argument("--test-data", required=True, help="a test set (collect --seed-start)")
     parser.add_argument("--region", default="ee_exact", choices=("ee_exact", "all"))
+    parser.add_argument("--kicks", help="comma list of kick sizes [px], e.g. 6,20,60")
+    parser.add_argument("--kick-step", type=int, default=1, help="the generated step kicked")
+    parser.add_argument("--no-drift", action="store_true", help="only the kick reports")
     parser.add_argument("--json", help="write the reports here")
     parser.add_argument("--threads", type=int, default=None)
     args = parser.parse_args(argv)
@@ -39,6 +55,11 @@ def main(argv=None) -> int:
     check_disjoint_seeds(args.data, args.test_data)
     out = {"meta": {"argv": sys.argv, "commit": git_commit(mark_dirty=True),
                     "deltas_px": list(DEFAULT_DELTAS_PX)}, "runs": {}}
+    kicks = [float(v) for v in args.kicks.split(",")] if args.kicks else []
+    if args.no_drift and not kicks:
+        parser.error("--no-drift needs --kicks")
+    if kicks:
+        out["meta"].update(kicks_px=kicks, kick_step=args.kick_step)
     cache = DemoCache(args.data, test_dir=args.test_data)
     for run in args.runs.split(","):
         model, cfg = load_run(run)
@@ -48,12 +69,40 @@ def main(argv=None) -> int:
         out["runs"][run] = {"method": name, "k": cfg.flow.k, "sigma0": cfg.flow.sigma0}
         for split in EVAL_SPLITS:
             demos = cache.get(cfg, split)  # loaded once for runs with the same data settings
-            report = drift_report(model, demos, cfg.data.metric_image_size, region=args.region)
-            out["runs"][run][split] = report
-            print(format_report(f"{run} ({name})", split, report), flush=True)
+            if not args.no_drift:
+                report = drift_report(model, demos, cfg.data.metric_image_size, region=args.region)
+                out["runs"][run][split] = report
+                print(format_report(f"{run} ({name})", split, report), flush=True)
+            if kicks:
+                report = kick_report(
+                    model, demos, cfg.data.metric_image_size, kicks, args.kick_step, args.region
+                )
+                out["runs"][run].setdefault("kick", {})[split] = report
+                print(format_kick_report(f"{run} ({name})", split, report), flush=True)
+    if kicks:
+        out["kick_vs_first"] = compare_kicks(out["runs"])
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=2) + "\n")
     return 0
+
+
+def compare_kicks(runs: dict) -> dict:
+    """Paired bootstrap of each run's ADE increase under the kicks against the first run's
+    (same samples, same kick directions), per split and kick size; printed as it goes."""
+    names = list(runs)
+    first, comparisons = runs[names[0]]["kick"], {}
+    for run in names[1:]:
+        for split, report in runs[run]["kick"].items():
+            for d, increase in report["ade_increase_per_sample"].items():
+                base = first[split]["ade_increase_per_sample"][d]
+                stats = paired_bootstrap(np.asarray(base), np.asarray(increase))
+                comparisons.setdefault(run, {}).setdefault(split, {})[d] = stats
+                print(
+                    f"{run} − {names[0]} / {split} / kick {d} px: ADE increase "
+                    f"{stats['diff']:+.2f} [{stats['lo']:+.2f}, {stats['hi']:+.2f}] px",
+                    flush=True,
+                )
+    return comparisons
 
 
 if __name__ == "__main__":

@@ -2,14 +2,26 @@
 
 from __future__ import annotations
 
+import importlib.util
+import json
+from pathlib import Path
+
 import pytest
 import torch
 
 from faf_sim.agents.config import preset, with_method
-from faf_sim.agents.drift import drift_report, feedback_gain, format_report
+from faf_sim.agents.drift import (
+    drift_report,
+    feedback_gain,
+    format_kick_report,
+    format_report,
+    kick_report,
+)
+from faf_sim.agents.evaluate import batches
 from faf_sim.agents.flow_dataset import load_demos
 from faf_sim.agents.models import build_model
 from faf_sim.agents.synthetic_data import write_synthetic_dataset
+from faf_sim.cli import main
 
 torch.set_num_threads(1)
 
@@ -66,3 +78,113 @@ def test_drift_report_on_a_tiny_model(demos):
     assert "free px" in format_report("tiny", "in_domain", report)
     with pytest.raises(ValueError, match="region"):
         drift_report(model, demos, region="ee_heuristic")
+
+
+def _random_tiny_faf():
+    torch.manual_seed(0)
+    model = build_model(with_method(preset("tiny"), "faf")).eval()
+    with torch.no_grad():  # adaLN-Zero outputs zeros at init: perturb to make it a real field
+        for p in model.trunk.parameters():
+            p.add_(0.05 * torch.randn_like(p))
+    return model
+
+
+def test_generation_offsets_displace_the_history(demos):
+    model = _random_tiny_faf()
+    batch = next(batches(demos, 4, "cpu"))
+    plain = model.generate(batch)
+    zero = model.generate(batch, offsets=torch.zeros_like(batch["tracks"]))
+    assert torch.equal(plain, zero)
+    offsets = torch.zeros_like(batch["tracks"])
+    offsets[:, 3] = 0.1
+    kicked = model.generate(batch, offsets=offsets)
+    uncached = model.generate(batch, offsets=offsets, use_cache=False)
+    torch.testing.assert_close(kicked, uncached, atol=1e-5, rtol=0)
+    assert torch.equal(kicked[:, :3], plain[:, :3])  # earlier steps untouched
+    torch.testing.assert_close(kicked[:, 3] - plain[:, 3], offsets[:, 3], atol=1e-6, rtol=0)
+    assert not torch.allclose(kicked[:, 4], plain[:, 4] + 0.1, atol=1e-4)  # the model reacts
+
+
+class _PullToQuery:
+    """A stand-in for a Flow as Flow model: X_{h+1} = X_h + g (query − X_h), so a kick of
+    the history decays by (1 − g) per step."""
+
+    horizon = 8
+
+    def __init__(self, gain):
+        self.gain = gain
+
+    def context(self, batch):
+        return None
+
+    def generate(self, batch, ctx=None, offsets=None):
+        x = batch["query"]
+        flow = [x]
+        for h in range(self.horizon - 1):
+            step = flow[-1] + self.gain * (x - flow[-1])
+            flow.append(step if offsets is None else step + offsets[:, h + 1])
+        return torch.stack(flow, 1)
+
+
+@pytest.mark.parametrize("gain", [0.0, 0.3, 1.0])
+def test_kick_residual_follows_the_pull(demos, gain):
+    report = kick_report(_PullToQuery(gain), demos, kicks_px=(5.0, 40.0), kick_step=2)
+    assert report["steps"] == [2, 3, 4, 5, 6, 7]
+    expected = [(1 - gain) ** j for j in range(6)]
+    for d in ("5.0", "40.0"):
+        assert report["residual"][d] == pytest.approx(expected, abs=1e-5)
+        assert len(report["ade_increase_per_sample"][d]) == report["samples"]
+    # triangle inequality: a point's ADE moves by at most the kick left at each step, averaged
+    # over the H steps (steps 0..7), and the kick only reaches the region's points
+    bound = 40.0 * sum(expected) / 8
+    increase = report["ade_increase_per_sample"]["40.0"]
+    assert max(abs(v) for v in increase) <= bound + 1e-6
+    assert max(abs(v) for v in increase) > 0.0
+
+
+def test_kick_report_on_a_tiny_model(demos):
+    model = _random_tiny_faf()
+    report = kick_report(model, demos, kicks_px=(10.0,), kick_step=1)
+    assert report["samples"] == sum(demos.point_is_ee.any(1))
+    assert report["residual"]["10.0"][0] == pytest.approx(1.0, abs=1e-4)  # the kick itself
+    assert len(report["residual"]["10.0"]) == 7
+    assert "kick  10.0 px" in format_kick_report("tiny", "in_domain", report)
+    with pytest.raises(ValueError, match="kick_step"):
+        kick_report(model, demos, kick_step=8)
+    with pytest.raises(ValueError, match="region"):
+        kick_report(model, demos, region="ee_heuristic")
+
+
+def _load_script(name):
+    path = Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_drift_script_kicks_two_runs_on_the_same_kicks(tmp_path, monkeypatch):
+    monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
+    train = write_synthetic_dataset(
+        tmp_path / "train", image_px=32, demos_per_task=4, tasks=("BinPicking", "StackCup")
+    )
+    test = write_synthetic_dataset(
+        tmp_path / "test", image_px=32, demos_per_task=2, tasks=("BinPicking", "StackCup"),
+        seed_start=100,
+    )
+    common = ["--data", str(train), "--preset", "tiny", "--steps", "2", "--no-progress"]
+    runs = [tmp_path / "faf", tmp_path / "faf_k0"]
+    assert main(["train-flow", "--method", "faf", "--out", str(runs[0]), *common]) == 0
+    assert main(["train-flow", "--method", "faf", "--k", "0", "--out", str(runs[1]), *common]) == 0
+    out = tmp_path / "kick.json"
+    script = _load_script("flow_drift")
+    argv = ["--runs", ",".join(map(str, runs)), "--data", str(train), "--test-data", str(test)]
+    assert script.main([*argv, "--kicks", "10", "--no-drift", "--json", str(out)]) == 0
+    result = json.loads(out.read_text())
+    first = result["runs"][str(runs[0])]
+    assert "in_domain" not in first  # --no-drift: no drift report
+    assert first["kick"]["in_domain"]["residual"]["10.0"][0] == pytest.approx(1.0, abs=1e-4)
+    versus = result["kick_vs_first"][str(runs[1])]["in_domain"]["10.0"]
+    assert versus["n"] == first["kick"]["in_domain"]["samples"]
+    with pytest.raises(SystemExit):
+        script.main([*argv, "--no-drift"])  # nothing left to measure
