@@ -35,6 +35,7 @@ from faf_sim.agents.evaluate import DemoCache
 from faf_sim.agents.flow_dataset import check_disjoint_seeds
 from faf_sim.eval.bootstrap import paired_bootstrap
 from faf_sim.eval.flow_metrics import EVAL_SPLITS
+from faf_sim.eval.kick_plot import save_kick_image
 from faf_sim.eval.provenance import git_commit
 
 
@@ -48,6 +49,7 @@ def main(argv=None) -> int:
     parser.add_argument("--kick-step", type=int, default=1, help="the generated step kicked")
     parser.add_argument("--no-drift", action="store_true", help="only the kick reports")
     parser.add_argument("--json", help="write the reports here")
+    parser.add_argument("--png", help="with --kicks: the kick picture (in-domain) here")
     parser.add_argument("--threads", type=int, default=None)
     args = parser.parse_args(argv)
     if args.threads:
@@ -56,8 +58,8 @@ def main(argv=None) -> int:
     out = {"meta": {"argv": sys.argv, "commit": git_commit(mark_dirty=True),
                     "deltas_px": list(DEFAULT_DELTAS_PX)}, "runs": {}}
     kicks = [float(v) for v in args.kicks.split(",")] if args.kicks else []
-    if args.no_drift and not kicks:
-        parser.error("--no-drift needs --kicks")
+    if (args.no_drift or args.png) and not kicks:
+        parser.error("--no-drift and --png need --kicks")
     if kicks:
         out["meta"].update(kicks_px=kicks, kick_step=args.kick_step)
     cache = DemoCache(args.data, test_dir=args.test_data)
@@ -83,6 +85,9 @@ def main(argv=None) -> int:
         out["kick_vs_first"] = compare_kicks(out["runs"])
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=2) + "\n")
+    if args.png:
+        save_kick_image(out, args.png)
+        print(f"wrote {args.png}")
     return 0
 
 

@@ -6,6 +6,7 @@ import importlib.util
 import json
 from pathlib import Path
 
+import imageio.v2 as imageio
 import pytest
 import torch
 
@@ -22,6 +23,7 @@ from faf_sim.agents.flow_dataset import load_demos
 from faf_sim.agents.models import build_model
 from faf_sim.agents.synthetic_data import write_synthetic_dataset
 from faf_sim.cli import main
+from faf_sim.eval.kick_plot import PANEL_W
 
 torch.set_num_threads(1)
 
@@ -179,7 +181,11 @@ def test_drift_script_kicks_two_runs_on_the_same_kicks(tmp_path, monkeypatch):
     out = tmp_path / "kick.json"
     script = _load_script("flow_drift")
     argv = ["--runs", ",".join(map(str, runs)), "--data", str(train), "--test-data", str(test)]
-    assert script.main([*argv, "--kicks", "10", "--no-drift", "--json", str(out)]) == 0
+    png = tmp_path / "kick.png"
+    kick_args = ["--kicks", "10,30", "--no-drift", "--json", str(out), "--png", str(png)]
+    assert script.main([*argv, *kick_args]) == 0
+    picture = imageio.imread(png)
+    assert picture.shape[1] == 2 * PANEL_W and picture.std() > 0  # a panel per kick size
     result = json.loads(out.read_text())
     first = result["runs"][str(runs[0])]
     assert "in_domain" not in first  # --no-drift: no drift report
