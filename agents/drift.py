@@ -50,6 +50,26 @@ def feedback_gain(velocity_fn, xi_h: torch.Tensor, delta: torch.Tensor, region: 
     return (gain * mask).sum((0, 2)), mask.sum((0, 2))
 
 
+REGIONS = ("ee_exact", "all")
+
+
+def _check_region(region: str) -> None:
+    if region not in REGIONS:
+        raise ValueError(f"region must be 'ee_exact' or 'all', got {region!r}")
+
+
+def region_batches(demos: FlowDemos, region: str, batch_size: int):
+    """Batches of `demos` restricted to the samples with points in `region`, each with its
+    `(B, N)` bool mask of those points."""
+    _check_region(region)
+    for batch in batches(demos, batch_size, "cpu"):
+        ee = batch["point_is_ee"]  # (B, N) bool
+        mask = ee if region == "ee_exact" else torch.ones_like(ee)
+        keep = mask.any(1)
+        if keep.any():
+            yield {key: val[keep] for key, val in batch.items()}, mask[keep]
+
+
 @torch.no_grad()
 def drift_report(
     model,
@@ -63,7 +83,6 @@ def drift_report(
     """`{"steps", "free_px", "one_step_px", "gain": {δ: [per step]}, "samples"}` for a Flow as
     Flow model (any k, σ0) on `demos`. Steps are h = 1..H−1 (h = 0 is the query grid);
     gains are at h = 0..H−2, the step whose velocity is perturbed."""
-    _region_mask({"point_is_ee": torch.zeros(1, 1, dtype=torch.bool)}, region)  # checks it
     horizon = model.horizon
     px_per_unit = metric_px / 2.0  # normalized [-1, 1] spans the metric image
     gen = torch.Generator().manual_seed(seed)
@@ -73,15 +92,9 @@ def drift_report(
     gain_sum = {d: torch.zeros(horizon - 1, dtype=torch.float64) for d in deltas_px}
     gain_count = {d: torch.zeros(horizon - 1, dtype=torch.float64) for d in deltas_px}
     samples = 0
-    for batch in batches(demos, batch_size, "cpu"):
+    for batch, mask in region_batches(demos, region, batch_size):
         xi = batch["tracks"]  # (B, H, N, 2) normalized
-        mask = _region_mask(batch, region)
-        keep = mask.any(1)
-        if not keep.any():
-            continue
-        batch = {key: val[keep] for key, val in batch.items()}
-        xi, mask = xi[keep], mask[keep]
-        samples += int(keep.sum())
+        samples += len(mask)
         ctx = model.context(batch)
         flow = model.generate(batch, ctx=ctx)  # (B, H, N, 2)
         velocity = functools.partial(model.teacher_forced_velocities, ctx, xi)  # x -> v_θ
@@ -108,13 +121,6 @@ def drift_report(
         "one_step_px": (one_sum / count).tolist(),
         "gain": {str(d): (gain_sum[d] / gain_count[d]).tolist() for d in deltas_px},
     }
-
-
-def _region_mask(batch: dict, region: str) -> torch.Tensor:
-    if region not in ("ee_exact", "all"):
-        raise ValueError(f"region must be 'ee_exact' or 'all', got {region!r}")
-    ee = batch["point_is_ee"]  # (B, N) bool
-    return ee if region == "ee_exact" else torch.ones_like(ee)
 
 
 @torch.no_grad()
@@ -144,14 +150,8 @@ def kick_report(
     residual_sum = {d: torch.zeros(after, dtype=torch.float64) for d in kicks_px}
     kicked_ade = {d: [] for d in kicks_px}
     clean_ade, points, samples = [], 0.0, 0
-    for batch in batches(demos, batch_size, "cpu"):
-        mask = _region_mask(batch, region)
-        keep = mask.any(1)
-        if not keep.any():
-            continue
-        batch = {key: val[keep] for key, val in batch.items()}
-        mask = mask[keep]
-        samples += int(keep.sum())
+    for batch, mask in region_batches(demos, region, batch_size):
+        samples += len(mask)
         xi = batch["tracks"]  # (B, H, N, 2) normalized
         ctx = model.context(batch)
         flow = model.generate(batch, ctx=ctx)
