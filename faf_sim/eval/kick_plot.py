@@ -8,13 +8,15 @@ speed-quality picture (`speed_quality_plot`), whose colours it shares.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import cv2
 import numpy as np
 
 from .speed_quality_plot import COLORS
 
 PANEL_W, PANEL_H = 300, 260
-MARGIN_L, MARGIN_T, MARGIN_B, LEGEND_H = 45, 30, 40, 24
+MARGIN_L, MARGIN_T, MARGIN_B, LEGEND_H = 45, 30, 44, 24
 EXTRA = [(0, 0, 0), (60, 160, 60), (200, 120, 30), (120, 120, 120)]  # BGR, for other names
 
 
@@ -39,7 +41,7 @@ def kick_image(drift: dict, split: str = "in_domain") -> np.ndarray:
     kicks, steps = list(first["residual"]), first["steps"]
     y_hi = max(1.2, max(max(r["residual"][d]) for r in runs.values() for d in kicks) * 1.05)
     width = len(kicks) * PANEL_W
-    height = MARGIN_T + PANEL_H + MARGIN_B + LEGEND_H * len(runs)
+    height = MARGIN_T + PANEL_H + MARGIN_B + LEGEND_H * (len(runs) + 1)
     img = np.full((height, width, 3), 255, np.uint8)
     font, black = cv2.FONT_HERSHEY_SIMPLEX, (0, 0, 0)
     plot_w, plot_h = PANEL_W - MARGIN_L - 15, PANEL_H
@@ -72,10 +74,16 @@ def kick_image(drift: dict, split: str = "in_domain") -> np.ndarray:
             cv2.polylines(img, [np.array(pix, np.int32)], False, colors[run], 2, cv2.LINE_AA)
             for p in pix:
                 cv2.circle(img, p, 3, colors[run], -1, cv2.LINE_AA)
-    for i, (run, report) in enumerate(runs.items()):
-        v = MARGIN_T + PANEL_H + MARGIN_B + LEGEND_H * i + 12
+    top = MARGIN_T + PANEL_H + MARGIN_B + 8
+    header = (f"part of the kick left at step h (1 = kept, 0 = removed); {split}, "
+              f"{first['samples']} samples")  # fmt: skip
+    cv2.putText(img, header, (MARGIN_L, top + 2), font, 0.45, black, 1)
+    for i, run in enumerate(runs):
+        v = top + LEGEND_H * (i + 1)
+        entry = drift["runs"][run]
         cv2.line(img, (MARGIN_L, v), (MARGIN_L + 25, v), colors[run], 3)
-        label = f"{run}: residual of the kick, {split} ({report['samples']} samples)"
+        label = f"{Path(run).name}: k {entry.get('k', float('nan')):g}, sigma0 "
+        label += f"{entry.get('sigma0', float('nan')):g}"
         cv2.putText(img, label, (MARGIN_L + 33, v + 5), font, 0.45, black, 1)
     return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
 
