@@ -178,6 +178,7 @@ def kick_report(
         "kicked_ade_px": {str(d): float(np.mean(kicked_ade[d])) for d in kicks_px},
         "residual": {str(d): (residual_sum[d] / points).tolist() for d in kicks_px},
         # per sample, in demo order, for paired comparisons of runs on the same kicks
+        "ade_per_sample": [float(v) for v in clean_ade],
         "ade_increase_per_sample": {
             str(d): (np.asarray(kicked_ade[d]) - np.asarray(clean_ade)).tolist()
             for d in kicks_px

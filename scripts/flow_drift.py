@@ -92,21 +92,29 @@ def main(argv=None) -> int:
 
 
 def compare_kicks(runs: dict) -> dict:
-    """Paired bootstrap of each run's ADE increase under the kicks against the first run's
-    (same samples, same kick directions), per split and kick size; printed as it goes."""
+    """Paired bootstraps of each run against the first on the same samples and kicks, per split
+    and kick size: of the ADE increase the kick causes, and of the kicked flows' ADE itself.
+    Printed as it goes."""
     names = list(runs)
     first, comparisons = runs[names[0]]["kick"], {}
     for run in names[1:]:
         for split, report in runs[run]["kick"].items():
+            base = first[split]
             for d, increase in report["ade_increase_per_sample"].items():
-                base = first[split]["ade_increase_per_sample"][d]
-                stats = paired_bootstrap(np.asarray(base), np.asarray(increase))
+                base_increase = np.asarray(base["ade_increase_per_sample"][d])
+                stats = {
+                    "increase": paired_bootstrap(base_increase, np.asarray(increase)),
+                    "kicked_ade": paired_bootstrap(
+                        np.asarray(base["ade_per_sample"]) + base_increase,
+                        np.asarray(report["ade_per_sample"]) + np.asarray(increase),
+                    ),
+                }
                 comparisons.setdefault(run, {}).setdefault(split, {})[d] = stats
-                print(
-                    f"{run} − {names[0]} / {split} / kick {d} px: ADE increase "
-                    f"{stats['diff']:+.2f} [{stats['lo']:+.2f}, {stats['hi']:+.2f}] px",
-                    flush=True,
-                )
+                line = f"{run} − {names[0]} / {split} / kick {d} px:"
+                for key, label in (("increase", "ADE increase"), ("kicked_ade", "kicked ADE")):
+                    st = stats[key]
+                    line += f"  {label} {st['diff']:+.2f} [{st['lo']:+.2f}, {st['hi']:+.2f}]"
+                print(line + " px", flush=True)
     return comparisons
 
 

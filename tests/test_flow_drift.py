@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import imageio.v2 as imageio
+import numpy as np
 import pytest
 import torch
 
@@ -191,6 +192,13 @@ def test_drift_script_kicks_two_runs_on_the_same_kicks(tmp_path, monkeypatch):
     assert "in_domain" not in first  # --no-drift: no drift report
     assert first["kick"]["in_domain"]["residual"]["10.0"][0] == pytest.approx(1.0, abs=1e-4)
     versus = result["kick_vs_first"][str(runs[1])]["in_domain"]["10.0"]
-    assert versus["n"] == first["kick"]["in_domain"]["samples"]
+    assert versus["increase"]["n"] == first["kick"]["in_domain"]["samples"]
+    second = result["runs"][str(runs[1])]["kick"]["in_domain"]
+    kicked = np.mean(second["ade_per_sample"]) + np.mean(
+        second["ade_increase_per_sample"]["10.0"]
+    )  # the kicked ADE of the second run, rebuilt from the per-sample lists
+    assert kicked == pytest.approx(second["kicked_ade_px"]["10.0"], rel=1e-9)
+    first_kicked = first["kick"]["in_domain"]["kicked_ade_px"]["10.0"]
+    assert versus["kicked_ade"]["diff"] == pytest.approx(kicked - first_kicked, abs=1e-9)
     with pytest.raises(SystemExit):
         script.main([*argv, "--no-drift"])  # nothing left to measure
