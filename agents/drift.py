@@ -50,18 +50,14 @@ def feedback_gain(velocity_fn, xi_h: torch.Tensor, delta: torch.Tensor, region: 
     return (gain * mask).sum((0, 2)), mask.sum((0, 2))
 
 
-REGIONS = ("ee_exact", "all")
-
-
-def _check_region(region: str) -> None:
-    if region not in REGIONS:
-        raise ValueError(f"region must be 'ee_exact' or 'all', got {region!r}")
+DRIFT_REGIONS = ("ee_exact", "all")  # the regions whose points are known at step 0
 
 
 def region_batches(demos: FlowDemos, region: str, batch_size: int):
     """Batches of `demos` restricted to the samples with points in `region`, each with its
     `(B, N)` bool mask of those points."""
-    _check_region(region)
+    if region not in DRIFT_REGIONS:
+        raise ValueError(f"region must be 'ee_exact' or 'all', got {region!r}")
     for batch in batches(demos, batch_size, "cpu"):
         ee = batch["point_is_ee"]  # (B, N) bool
         mask = ee if region == "ee_exact" else torch.ones_like(ee)
@@ -188,8 +184,8 @@ def kick_report(
 
 def _ade_px(flow, xi, mask, px_per_unit) -> list[float]:
     """Per-sample ADE [metric px] over the `mask (B, N)` points (eval-flow's definition)."""
-    scale = px_per_unit  # ADE is translation-invariant: normalized units times px/unit
-    return ade((flow * scale).numpy(), (xi * scale).numpy(), mask.numpy()).tolist()
+    # ADE is translation-invariant: normalized units times px/unit are metric pixels
+    return ade((flow * px_per_unit).numpy(), (xi * px_per_unit).numpy(), mask.numpy()).tolist()
 
 
 def format_kick_report(name: str, split: str, report: dict) -> str:

@@ -26,6 +26,7 @@ from faf_sim.agents.checkpoint import load_run
 from faf_sim.agents.config import method_name
 from faf_sim.agents.drift import (
     DEFAULT_DELTAS_PX,
+    DRIFT_REGIONS,
     drift_report,
     format_kick_report,
     format_report,
@@ -44,7 +45,7 @@ def main(argv=None) -> int:
     parser.add_argument("--runs", required=True, help="comma list of Flow as Flow run dirs")
     parser.add_argument("--data", required=True, help="the training data (for the seed check)")
     parser.add_argument("--test-data", required=True, help="a test set (collect --seed-start)")
-    parser.add_argument("--region", default="ee_exact", choices=("ee_exact", "all"))
+    parser.add_argument("--region", default="ee_exact", choices=DRIFT_REGIONS)
     parser.add_argument("--kicks", help="comma list of kick sizes [px], e.g. 6,20,60")
     parser.add_argument("--kick-step", type=int, default=1, help="the generated step kicked")
     parser.add_argument("--no-drift", action="store_true", help="only the kick reports")

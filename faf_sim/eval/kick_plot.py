@@ -13,6 +13,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from .png import write_rgb_png
 from .speed_quality_plot import COLORS
 
 PANEL_W, PANEL_H = 300, 260
@@ -89,6 +90,4 @@ def kick_image(drift: dict, split: str = "in_domain") -> np.ndarray:
 
 
 def save_kick_image(drift: dict, path, **kwargs) -> None:
-    rgb = kick_image(drift, **kwargs)
-    if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
-        raise OSError(f"could not write {path}")
+    write_rgb_png(kick_image(drift, **kwargs), path)

@@ -13,6 +13,8 @@ import math
 import cv2
 import numpy as np
 
+from .png import write_rgb_png
+
 WIDTH, HEIGHT = 720, 480
 MARGIN_L, MARGIN_R, MARGIN_T, MARGIN_B = 70, 180, 30, 50
 COLORS = {  # BGR
@@ -101,6 +103,4 @@ def speed_quality_image(results: dict, split: str = "in_domain", region: str = "
 
 
 def save_speed_quality(results: dict, path, **kwargs) -> None:
-    rgb = speed_quality_image(results, **kwargs)
-    if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
-        raise OSError(f"could not write {path}")
+    write_rgb_png(speed_quality_image(results, **kwargs), path)
