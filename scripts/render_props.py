@@ -14,6 +14,7 @@ import cv2  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
+from faf_sim.eval.png import write_rgb_png  # noqa: E402
 from faf_sim.scene.props import PROPS, attach_prop, drape_towel, towel_hang_pose  # noqa: E402
 
 # Joint positions that show the articulation: drawers pulled out, lids and screens open.
@@ -83,7 +84,7 @@ def main() -> None:
     for i, tile in enumerate(tiles):
         r, c = divmod(i, args.cols)
         sheet[r * args.px:(r + 1) * args.px, c * args.px:(c + 1) * args.px] = tile
-    cv2.imwrite(args.out, cv2.cvtColor(sheet, cv2.COLOR_RGB2BGR))
+    write_rgb_png(sheet, args.out)
     print(f"wrote {args.out} ({len(tiles)} props)")
 
 

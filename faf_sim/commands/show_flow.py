@@ -23,7 +23,6 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import cv2
     import h5py
     import numpy as np
     import torch
@@ -34,6 +33,7 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.agents.flow_dataset import load_demos, task_files, to_pixels
     from faf_sim.agents.synthetic_data import resolve_data_dir
     from faf_sim.agents.visualize import figure
+    from faf_sim.eval.png import write_rgb_png
 
     data_dir = resolve_data_dir(args.data)
     runs = [load_run(r) for r in args.runs.split(",") if r.strip()]
@@ -61,6 +61,6 @@ def run(args: argparse.Namespace) -> int:
     )
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    cv2.imwrite(str(out), cv2.cvtColor(np.ascontiguousarray(picture), cv2.COLOR_RGB2BGR))
+    write_rgb_png(np.ascontiguousarray(picture), out)
     print(f"wrote {out} ({demos.task[i]}/{demos.demo[i]}, {len(flows)} methods)")
     return 0
