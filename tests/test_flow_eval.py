@@ -227,6 +227,9 @@ def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):
     markdown = out.with_suffix(".md").read_text()
     assert "ADE against faf, paired" in markdown and "ADE per task" in markdown
     assert "Over training seeds" in markdown
+    static_reach = results["methods"]["static"]["zero_shot"]["all"]
+    assert static_reach["moved"] == 0.0 and static_reach["true_moved"] > 0.0
+    assert "| static | 0.00 |" in markdown  # the reach table: the static flow moves nothing
     # each run's training data, recorded by train-flow: BinPicking's 6 demos less valid and test
     data = results["methods"]["faf"]["train"]["data"]
     assert data["data_dir"] == str(train_dir.resolve()) and data["samples"] == 4

@@ -14,6 +14,7 @@ from faf_sim.eval.flow_metrics import (
     heuristic_ee_region,
     ltdr,
     markdown_table,
+    reach,
     static_flow,
 )
 
@@ -85,6 +86,29 @@ def test_shape_mismatch_raises():
         ade(np.zeros((2, 3, 2)), np.zeros((2, 4, 2)))
     with pytest.raises(ValueError, match="points"):
         ade(np.zeros((2, 3, 2)), np.zeros((2, 3, 2)), np.ones(4, dtype=bool))
+
+
+def test_reach_hand_computed():
+    """Three points, H = 2. The truth moves point 0 by (3, 4), point 1 by (0, 2) and point 2
+    by (0.5, 0) (under 1 px: no direction). The prediction moves point 0 by (6, 8) (same way,
+    twice as far), point 1 by (2, 0) (at right angles) and point 2 by (0, -5)."""
+    gt = np.zeros((2, 3, 2))
+    gt[0] = [(10, 10), (20, 20), (30, 30)]
+    gt[1] = gt[0] + [(3, 4), (0, 2), (0.5, 0)]
+    pred = gt.copy()
+    pred[1] = gt[0] + [(6, 8), (2, 0), (0, -5)]
+    out = reach(pred, gt)
+    assert out["moved"] == pytest.approx((10 + 2 + 5) / 3)
+    assert out["true_moved"] == pytest.approx((5 + 2 + 0.5) / 3)
+    assert out["direction_cos"] == pytest.approx((1 + 0 + 0) / 3)
+    only_0 = reach(pred, gt, np.array([True, False, False]))
+    assert (only_0["moved"], only_0["direction_cos"]) == pytest.approx((10.0, 1.0))
+    backwards = gt.copy()
+    backwards[1] = gt[0] - [(3, 4), (0, 2), (0.5, 0)]
+    assert reach(backwards, gt, np.array([True, True, False]))["direction_cos"] == pytest.approx(-1)
+    static = reach(static_flow(gt[0], 2), gt)
+    assert static["moved"] == 0.0 and static["direction_cos"] == 0.0
+    assert np.isnan(reach(pred, gt, np.zeros(3, bool))["moved"])
 
 
 def test_static_flow_repeats_query():

@@ -11,6 +11,11 @@ stated image size; flows are arrays `(..., H, N, 2)` of `(u, v)` [px] for H step
 Each metric is computed per sample over that sample's region (all points, the exact EE points,
 or the paper's heuristic EE region) and then averaged over the samples whose region is not
 empty. `static_flow` gives the static prediction (every point stays at its query).
+
+`reach` says where a flow's last step went, seen from the query (step 0 of the ground truth):
+how far the predicted points moved, how far the true ones did, and whether they went the same
+way. It separates a flow that is wrong because it moves too little from one that moves the
+wrong way, which ADE alone cannot: the static prediction has ADE too.
 """
 
 from __future__ import annotations
@@ -78,6 +83,34 @@ def ltdr(pred_px, gt_px, region=None, max_threshold_px: int = 100) -> np.ndarray
     within = dist[..., None] < thresholds  # (..., H, N, M)
     frac_per_point = within.mean(axis=(-3, -1))  # (..., N): mean over h and m
     return _masked_mean(frac_per_point, mask)
+
+
+REACH_MIN_PX = 1.0  # a displacement shorter than this has no direction to compare
+
+
+def reach(pred_px, gt_px, region=None, min_px: float = REACH_MIN_PX) -> dict[str, np.ndarray]:
+    """Per sample, over the region's points, of the last step seen from the query gt_0:
+    `moved` = mean |pred_{H-1} - gt_0| [px], `true_moved` = mean |gt_{H-1} - gt_0| [px], and
+    `direction_cos` = mean cosine between those two displacements, counted as 0 at a point
+    where either is shorter than `min_px` (so the static prediction scores 0). NaN where the
+    region is empty."""
+    dist = _distances(pred_px, gt_px)  # checks the shapes
+    mask = _region(region, dist)
+    pred_px = np.asarray(pred_px, dtype=np.float64)
+    gt_px = np.asarray(gt_px, dtype=np.float64)
+    query = gt_px[..., 0, :, :]
+    pred_d = pred_px[..., -1, :, :] - query  # (..., N, 2)
+    true_d = gt_px[..., -1, :, :] - query
+    pred_len = np.linalg.norm(pred_d, axis=-1)
+    true_len = np.linalg.norm(true_d, axis=-1)
+    both = (pred_len >= min_px) & (true_len >= min_px)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.where(both, (pred_d * true_d).sum(-1) / (pred_len * true_len), 0.0)
+    return {
+        "moved": _masked_mean(pred_len, mask),
+        "true_moved": _masked_mean(true_len, mask),
+        "direction_cos": _masked_mean(cos, mask),
+    }
 
 
 def static_flow(query_px: np.ndarray, horizon: int) -> np.ndarray:
@@ -173,7 +206,8 @@ def per_sample_scores(
     max_threshold_px: int = 100,
     params: HeuristicRegionParams = HeuristicRegionParams(),
 ) -> dict[str, dict[str, np.ndarray]]:
-    """Every metric of every sample over every region: `{region: {metric: (B,)}}`.
+    """Every metric of every sample over every region: `{region: {metric: (B,)}}`, the
+    metrics being ADE, FDE, LTDR and the three of `reach`.
 
     pred_px, gt_px: `(B, H, N, 2)` [px]; ee_exact: `(B, N)` bool (points on the gripper).
     A sample whose region is empty has NaN (e.g. no EE point in view at the first frame).
@@ -193,6 +227,7 @@ def per_sample_scores(
             "ade": ade(pred_px, gt_px, region),
             "fde": fde(pred_px, gt_px, region),
             "ltdr": ltdr(pred_px, gt_px, region, max_threshold_px),
+            **reach(pred_px, gt_px, region),
         }
         for name, region in regions.items()
     }
@@ -200,7 +235,7 @@ def per_sample_scores(
 
 def mean_scores(per_sample: dict[str, dict[str, np.ndarray]]) -> dict[str, dict[str, float]]:
     """`per_sample_scores` averaged over the samples whose region is not empty:
-    `{region: {"ade", "fde", "ltdr", "samples"}}` (`samples` counts them)."""
+    `{region: {metric: mean, "samples": count}}` (`samples` counts them)."""
     out: dict[str, dict[str, float]] = {}
     for name, metrics in per_sample.items():
         valid = ~np.isnan(metrics["ade"])
@@ -224,8 +259,8 @@ def evaluate_flows(
     """Score a batch of flows over every region (the mean of `per_sample_scores`).
 
     pred_px, gt_px: `(B, H, N, 2)` [px]; ee_exact: `(B, N)` bool (points on the gripper).
-    Returns `{region: {"ade", "fde", "ltdr", "samples"}}`, averages over the samples whose
-    region is not empty (`samples` counts them).
+    Returns `{region: {"ade", "fde", "ltdr", "moved", "true_moved", "direction_cos",
+    "samples"}}`, averages over the samples whose region is not empty (`samples` counts them).
     """
     return mean_scores(
         per_sample_scores(pred_px, gt_px, ee_exact, grid_shape, max_threshold_px, params)

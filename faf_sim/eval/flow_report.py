@@ -83,6 +83,30 @@ def per_task_table(results: dict, split: str, region: str = "ee_exact") -> str:
     return "\n".join(lines)
 
 
+def reach_table(results: dict, region: str = "ee_exact") -> str | None:
+    """Rows = methods; per split: how far the last step moved the region's points from the
+    query, how far the truth moved them [px], and the mean cosine between the two
+    (flow_metrics.reach). None for a JSON written before these were measured."""
+    rows = [
+        (name, entry)
+        for name, entry in results["methods"].items()
+        if "moved" in entry.get(EVAL_SPLITS[0], {}).get(region, {})
+    ]
+    if not rows:
+        return None
+    header = ["Method"]
+    for split in EVAL_SPLITS:
+        header += [f"{split} moved", f"{split} true", f"{split} cos"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for name, entry in rows:
+        cells = [name]
+        for split in EVAL_SPLITS:
+            scores = entry.get(split, {}).get(region, {})
+            cells += [_num(scores.get(key)) for key in ("moved", "true_moved", "direction_cos")]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def runs_table(results: dict) -> str:
     """One row per trained method: its run directory, steps, training data and time."""
     lines = [
@@ -153,6 +177,18 @@ def report_markdown(results: dict) -> str:
                 seeds_table(results, region),
                 "",
             ]
+    reach = reach_table(results)
+    if reach:
+        lines += [
+            "### Where the last step went: ee_exact (px)",
+            "",
+            "moved: mean distance of the points' last step from their query; true: the same "
+            "for the ground truth; cos: mean cosine between the predicted and the true "
+            "displacement (0 where either is under 1 px).",
+            "",
+            reach,
+            "",
+        ]
     if results.get("per_task"):
         for split in EVAL_SPLITS:
             lines += [f"### ADE per task: {split}, ee_exact (px)", ""]
