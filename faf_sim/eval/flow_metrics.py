@@ -29,14 +29,20 @@ EVAL_SPLITS = ("in_domain", "zero_shot")  # the columns of the paper's Tables 1/
 METRICS = ("ade", "fde", "ltdr")
 
 
-def _distances(pred_px: np.ndarray, gt_px: np.ndarray) -> np.ndarray:
-    """Euclidean distances [px], `(..., H, N)`, after checking that the shapes agree."""
+def _flows(pred_px, gt_px) -> tuple[np.ndarray, np.ndarray]:
+    """Both flows as float64 arrays, after checking that their shapes agree."""
     pred_px = np.asarray(pred_px, dtype=np.float64)
     gt_px = np.asarray(gt_px, dtype=np.float64)
     if pred_px.shape != gt_px.shape or pred_px.ndim < 3 or pred_px.shape[-1] != 2:
         raise ValueError(
             f"pred has shape {pred_px.shape} and gt {gt_px.shape}; expected equal (..., H, N, 2)"
         )
+    return pred_px, gt_px
+
+
+def _distances(pred_px: np.ndarray, gt_px: np.ndarray) -> np.ndarray:
+    """Euclidean distances [px], `(..., H, N)`, after checking that the shapes agree."""
+    pred_px, gt_px = _flows(pred_px, gt_px)
     return np.linalg.norm(pred_px - gt_px, axis=-1)
 
 
@@ -94,10 +100,8 @@ def reach(pred_px, gt_px, region=None, min_px: float = REACH_MIN_PX) -> dict[str
     `direction_cos` = mean cosine between those two displacements, counted as 0 at a point
     where either is shorter than `min_px` (so the static prediction scores 0). NaN where the
     region is empty."""
-    dist = _distances(pred_px, gt_px)  # checks the shapes
-    mask = _region(region, dist)
-    pred_px = np.asarray(pred_px, dtype=np.float64)
-    gt_px = np.asarray(gt_px, dtype=np.float64)
+    pred_px, gt_px = _flows(pred_px, gt_px)
+    mask = _region(region, pred_px[..., 0])  # (..., N), from the (..., H, N) layout
     query = gt_px[..., 0, :, :]
     pred_d = pred_px[..., -1, :, :] - query  # (..., N, 2)
     true_d = gt_px[..., -1, :, :] - query
