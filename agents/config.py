@@ -186,3 +186,42 @@ def method_name(cfg: FlowGenConfig) -> str:
     if flow.sigma0 == 0:
         return "faf_sigma0"
     return "faf"
+
+
+# What decides which samples a run is scored on, and in which units. Runs put side by side in
+# one table, one paired bootstrap or one picture must agree on these, or sample i of one run
+# is not sample i of another (e.g. two zero-shot splits of 90 samples each).
+SCORING_FIELDS = (
+    "flow.horizon",
+    "data.zero_shot_tasks",
+    "data.metric_image_size",
+    "data.ltdr_max_px",
+)
+
+
+def _field(cfg: FlowGenConfig, path: str):
+    value = cfg
+    for part in path.split("."):
+        value = getattr(value, part)
+    return value
+
+
+def check_comparable(configs: dict, fields_=SCORING_FIELDS) -> None:
+    """Raise ValueError if a config of `configs` (name -> FlowGenConfig) differs from the first
+    one in any of `fields_` (dotted paths such as "flow.horizon"), naming both runs and every
+    differing setting."""
+    items = list(configs.items())
+    if not items:
+        return
+    first_name, first = items[0]
+    for name, cfg in items[1:]:
+        differ = [
+            f"{path} {_field(cfg, path)!r} (not {_field(first, path)!r})"
+            for path in fields_
+            if _field(cfg, path) != _field(first, path)
+        ]
+        if differ:
+            raise ValueError(
+                f"{name} cannot be compared with {first_name}: it is scored on other samples "
+                f"or units ({'; '.join(differ)}); evaluate it separately"
+            )

@@ -32,8 +32,8 @@ from faf_sim.eval.provenance import git_commit
 from faf_sim.eval.seed_means import seed_summary
 
 from . import train_data
-from .checkpoint import LOSS_LOG_NAME, load_run
-from .config import FlowGenConfig, method_name, with_method
+from .checkpoint import CONFIG_NAME, LOSS_LOG_NAME, load_run
+from .config import FlowGenConfig, check_comparable, load_config, method_name, with_method
 from .flow_dataset import (
     FlowDataset,
     FlowDemos,
@@ -233,6 +233,8 @@ def evaluate_runs(
     commit = git_commit(mark_dirty=True)  # read before the (long) evaluation, like `faf-sim eval`
     if test_dir is not None:
         check_disjoint_seeds(data_dir, test_dir)
+    # before any model is loaded or scored: runs on other samples cannot share the table
+    check_comparable({str(run): load_config(Path(run) / CONFIG_NAME) for run in run_dirs})
     cache = DemoCache(data_dir, max_demos, test_dir, validation)
     results: dict = {"methods": {}, "per_task": {}, "paired": {}, "speed_quality": {}}
     samples: dict = {}  # name -> split -> per-sample scores

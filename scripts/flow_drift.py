@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from faf_sim.agents.checkpoint import load_run
-from faf_sim.agents.config import method_name
+from faf_sim.agents.checkpoint import CONFIG_NAME, load_run
+from faf_sim.agents.config import check_comparable, load_config, method_name
 from faf_sim.agents.drift import (
     DEFAULT_DELTAS_PX,
     DRIFT_REGIONS,
@@ -63,8 +63,11 @@ def main(argv=None) -> int:
         parser.error("--no-drift and --png need --kicks")
     if kicks:
         out["meta"].update(kicks_px=kicks, kick_step=args.kick_step)
+    runs = args.runs.split(",")
+    # kicks are compared sample by sample with the first run: all must score the same samples
+    check_comparable({run: load_config(Path(run) / CONFIG_NAME) for run in runs})
     cache = DemoCache(args.data, test_dir=args.test_data)
-    for run in args.runs.split(","):
+    for run in runs:
         model, cfg = load_run(run)
         if cfg.flow.method != "faf":
             raise SystemExit(f"{run} is a {cfg.flow.method} run; drift needs Flow as Flow runs")

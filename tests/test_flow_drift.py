@@ -10,6 +10,7 @@ import imageio.v2 as imageio
 import numpy as np
 import pytest
 import torch
+from run_helpers import copy_run_with
 
 from faf_sim.agents.config import preset, with_method
 from faf_sim.agents.drift import (
@@ -202,3 +203,10 @@ def test_drift_script_kicks_two_runs_on_the_same_kicks(tmp_path, monkeypatch):
     assert versus["kicked_ade"]["diff"] == pytest.approx(kicked - first_kicked, abs=1e-9)
     with pytest.raises(SystemExit):
         script.main([*argv, "--no-drift"])  # nothing left to measure
+    # a run of another horizon has other samples to pair with: refused before any kick
+    longer = copy_run_with(runs[1], tmp_path / "faf_h", "flow", horizon=5)
+    refused = tmp_path / "refused.json"
+    argv = ["--runs", f"{runs[0]},{longer}", "--data", str(train), "--test-data", str(test)]
+    with pytest.raises(ValueError, match="flow.horizon 5"):
+        script.main([*argv, "--kicks", "10", "--no-drift", "--json", str(refused)])
+    assert not refused.exists()

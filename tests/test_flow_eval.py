@@ -7,8 +7,9 @@ import json
 
 import numpy as np
 import pytest
+from run_helpers import copy_run_with
 
-from faf_sim.agents.config import preset, with_method
+from faf_sim.agents.config import check_comparable, preset, with_method
 from faf_sim.agents.evaluate import (
     DemoCache,
     curve_subset,
@@ -267,3 +268,30 @@ def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):
     assert val_results["meta"]["in_domain_split"] == "valid"
     assert val_results["meta"]["samples"] == {"in_domain": 1, "zero_shot": 2}  # demo_4; StackCup
     assert "validation: in_domain = mask/valid" in val.with_suffix(".md").read_text()
+    # a run with other held-out tasks has other zero-shot samples: refused before any scoring
+    other = copy_run_with(run, tmp_path / "faf_other", "data", zero_shot_tasks=["BinPicking"])
+    mixed = tmp_path / "mixed.json"
+    mixed_args = ["--runs", f"{run},{other}", "--data", str(train_dir), "--json", str(mixed)]
+    with pytest.raises(ValueError, match="data.zero_shot_tasks"):
+        main(["eval-flow", *mixed_args, "--test-data", str(test_dir)])
+    assert not mixed.exists()
+
+
+def test_check_comparable_names_every_setting_that_changes_the_samples():
+    cfg = preset("tiny")
+    other_seed = dataclasses.replace(cfg, train=dataclasses.replace(cfg.train, seed=3))
+    k0 = with_method(cfg, "faf", k=0.0)
+    check_comparable({"a": cfg, "b": other_seed, "c": k0})  # seed and method: same samples
+    moved = dataclasses.replace(
+        cfg,
+        flow=dataclasses.replace(cfg.flow, horizon=cfg.flow.horizon + 1),
+        data=dataclasses.replace(cfg.data, zero_shot_tasks=("BinPicking",)),
+    )
+    with pytest.raises(ValueError, match="b cannot be compared with a") as refused:
+        check_comparable({"a": cfg, "b": moved})
+    assert "flow.horizon" in str(refused.value) and "data.zero_shot_tasks" in str(refused.value)
+    assert "metric_image_size" not in str(refused.value)  # only what differs is named
+    bigger = dataclasses.replace(cfg, model=dataclasses.replace(cfg.model, image_size=64))
+    check_comparable({"a": cfg, "b": bigger})  # scored on the same samples and units
+    with pytest.raises(ValueError, match="model.image_size"):
+        check_comparable({"a": cfg, "b": bigger}, ("model.image_size",))

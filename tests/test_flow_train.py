@@ -12,6 +12,7 @@ import h5py
 import numpy as np
 import pytest
 import torch
+from run_helpers import copy_run_with
 
 from faf_sim.agents.checkpoint import CHECKPOINT_NAME, load_run
 from faf_sim.agents.config import preset, with_method
@@ -252,6 +253,12 @@ def test_cli_train_eval_show_end_to_end(tmp_path, monkeypatch):
     assert main(["show-flow", "--runs", str(run), "--data", data, "--out", str(png)]) == 0
     picture = cv2.imread(str(png))
     assert picture.shape == (2 * R * 4, 7 * R * 4, 3)  # I, G, GT, faf | 7 intermediate steps
+    # one input image for every run: a run trained on another image size is refused
+    other = copy_run_with(run, tmp_path / "faf_64", "model", image_size=2 * R)
+    png.unlink()
+    with pytest.raises(ValueError, match="model.image_size"):
+        main(["show-flow", "--runs", f"{run},{other}", "--data", data, "--out", str(png)])
+    assert not png.exists()
 
 
 @pytest.mark.slow

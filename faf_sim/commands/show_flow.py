@@ -28,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from faf_sim.agents.checkpoint import load_run
-    from faf_sim.agents.config import FlowGenConfig, method_name
+    from faf_sim.agents.config import FlowGenConfig, check_comparable, method_name
     from faf_sim.agents.evaluate import batches
     from faf_sim.agents.flow_dataset import load_demos, task_files, to_pixels
     from faf_sim.agents.synthetic_data import resolve_data_dir
@@ -36,7 +36,13 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.eval.png import write_rgb_png
 
     data_dir = resolve_data_dir(args.data)
-    runs = [load_run(r) for r in args.runs.split(",") if r.strip()]
+    names = [r.strip() for r in args.runs.split(",") if r.strip()]
+    runs = [load_run(r) for r in names]
+    # one sample, one input batch for every run: same split, same horizon, same image size
+    check_comparable(
+        {name: cfg for name, (_, cfg) in zip(names, runs)},
+        ("flow.horizon", "data.zero_shot_tasks", "model.image_size"),
+    )
     cfg = runs[0][1] if runs else FlowGenConfig()
     demos = load_demos(
         data_dir, args.split, cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks
