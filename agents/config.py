@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import json
 from dataclasses import dataclass, field, fields, replace
+from operator import attrgetter
 from pathlib import Path
 
 METHODS = ("faf", "fm", "diffusion")
@@ -199,13 +200,6 @@ SCORING_FIELDS = (
 )
 
 
-def _field(cfg: FlowGenConfig, path: str):
-    value = cfg
-    for part in path.split("."):
-        value = getattr(value, part)
-    return value
-
-
 def check_comparable(configs: dict, fields_=SCORING_FIELDS) -> None:
     """Raise ValueError if a config of `configs` (name -> FlowGenConfig) differs from the first
     one in any of `fields_` (dotted paths such as "flow.horizon"), naming both runs and every
@@ -214,11 +208,12 @@ def check_comparable(configs: dict, fields_=SCORING_FIELDS) -> None:
     if not items:
         return
     first_name, first = items[0]
+    getters = {path: attrgetter(path) for path in fields_}  # attrgetter follows dotted paths
     for name, cfg in items[1:]:
         differ = [
-            f"{path} {_field(cfg, path)!r} (not {_field(first, path)!r})"
-            for path in fields_
-            if _field(cfg, path) != _field(first, path)
+            f"{path} {get(cfg)!r} (not {get(first)!r})"
+            for path, get in getters.items()
+            if get(cfg) != get(first)
         ]
         if differ:
             raise ValueError(
