@@ -13,10 +13,10 @@ from faf_sim.eval.flow_metrics import (
     fde,
     heuristic_ee_region,
     ltdr,
-    markdown_table,
     reach,
     static_flow,
 )
+from faf_sim.eval.flow_report import markdown_table
 
 
 def _pair():

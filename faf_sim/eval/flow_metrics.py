@@ -269,29 +269,3 @@ def evaluate_flows(
     return mean_scores(
         per_sample_scores(pred_px, gt_px, ee_exact, grid_shape, max_threshold_px, params)
     )
-
-
-def markdown_table(results: dict, splits=EVAL_SPLITS, region: str = "ee_exact"):
-    """The paper's Table 1/2 layout as Markdown: rows = methods, columns = split x metric, ms.
-
-    `results` is the eval-flow JSON (`{"methods": {name: {"ms": .., split: {region: ..}}}}`).
-    LTDR is shown in percent.
-    """
-    header = ["Method"]
-    for split in splits:
-        header += [f"{split} ADE", f"{split} FDE", f"{split} LTDR [%]"]
-    header.append("Inf. [ms]")
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for name, entry in results["methods"].items():
-        row = [name]
-        for split in splits:
-            scores = entry.get(split, {}).get(region, {})
-            row += [
-                f"{scores.get('ade', float('nan')):.2f}",
-                f"{scores.get('fde', float('nan')):.2f}",
-                f"{100 * scores.get('ltdr', float('nan')):.2f}",
-            ]
-        ms = entry.get("ms")
-        row.append("-" if ms is None else f"{ms:.1f}")
-        lines.append("| " + " | ".join(row) + " |")
-    return "\n".join(lines)

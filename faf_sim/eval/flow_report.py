@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-from .flow_metrics import EVAL_SPLITS, markdown_table
+from .flow_metrics import EVAL_SPLITS
 
 REPORT_REGIONS = ("ee_exact", "ee_heuristic", "all")
 
@@ -83,28 +83,64 @@ def per_task_table(results: dict, split: str, region: str = "ee_exact") -> str:
     return "\n".join(lines)
 
 
+def split_metric_table(
+    results: dict,
+    columns: tuple[tuple[str, str, float], ...],
+    region: str = "ee_exact",
+    splits=EVAL_SPLITS,
+    with_ms: bool = False,
+    methods=None,
+) -> str:
+    """Rows = methods (all of `results["methods"]`, or the names in `methods`); for each split,
+    one cell per `(label, key, scale)` of `columns`: the region's score `key` times `scale`
+    ('-' where it is missing); with `with_ms` a last column of inference ms."""
+    header = ["Method"]
+    for split in splits:
+        header += [f"{split} {label}" for label, _, _ in columns]
+    if with_ms:
+        header.append("Inf. [ms]")
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for name, entry in results["methods"].items():
+        if methods is not None and name not in methods:
+            continue
+        row = [name]
+        for split in splits:
+            scores = entry.get(split, {}).get(region, {})
+            for _, key, scale in columns:
+                value = scores.get(key)
+                row.append(_num(None if value is None else scale * value))
+        if with_ms:
+            row.append(_num(entry.get("ms"), 1))
+        lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines)
+
+
+QUALITY_COLUMNS = (("ADE", "ade", 1.0), ("FDE", "fde", 1.0), ("LTDR [%]", "ltdr", 100.0))
+REACH_COLUMNS = (
+    ("moved", "moved", 1.0),
+    ("true", "true_moved", 1.0),
+    ("cos", "direction_cos", 1.0),
+)
+
+
+def markdown_table(results: dict, splits=EVAL_SPLITS, region: str = "ee_exact") -> str:
+    """The paper's Table 1/2 layout: rows = methods, columns = split x (ADE, FDE, LTDR in
+    percent), then inference ms. `results` is the eval-flow JSON."""
+    return split_metric_table(results, QUALITY_COLUMNS, region, splits, with_ms=True)
+
+
 def reach_table(results: dict, region: str = "ee_exact") -> str | None:
     """Rows = methods; per split: how far the last step moved the region's points from the
     query, how far the truth moved them [px], and the mean cosine between the two
     (flow_metrics.reach). None for a JSON written before these were measured."""
-    rows = [
-        (name, entry)
+    measured = [
+        name
         for name, entry in results["methods"].items()
         if "moved" in entry.get(EVAL_SPLITS[0], {}).get(region, {})
     ]
-    if not rows:
+    if not measured:
         return None
-    header = ["Method"]
-    for split in EVAL_SPLITS:
-        header += [f"{split} moved", f"{split} true", f"{split} cos"]
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for name, entry in rows:
-        cells = [name]
-        for split in EVAL_SPLITS:
-            scores = entry.get(split, {}).get(region, {})
-            cells += [_num(scores.get(key)) for key in ("moved", "true_moved", "direction_cos")]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+    return split_metric_table(results, REACH_COLUMNS, region, methods=measured)
 
 
 def runs_table(results: dict) -> str:
