@@ -1,12 +1,14 @@
 """Run directories: resolved config, checkpoint and loss log.
 
 `RUN/config.json` (the resolved `FlowGenConfig`), `RUN/checkpoint.pt` (model, EMA, optimizer,
-scheduler, step, RNG state; written atomically), `RUN/loss.csv`.
+scheduler, step, RNG state; written atomically), `RUN/loss.csv`; with `train-flow
+--snapshot-steps`, `RUN/snapshots/<run>_step<S>/`: the run as it was at step S.
 """
 
 from __future__ import annotations
 
 import os
+import shutil
 from pathlib import Path
 
 import torch
@@ -18,6 +20,7 @@ from .models import build_model
 CONFIG_NAME = "config.json"
 CHECKPOINT_NAME = "checkpoint.pt"
 LOSS_LOG_NAME = "loss.csv"
+SNAPSHOT_DIR = "snapshots"
 
 
 def save_checkpoint(run_dir: str | Path, state: dict) -> Path:
@@ -27,6 +30,22 @@ def save_checkpoint(run_dir: str | Path, state: dict) -> Path:
     torch.save(state, tmp)
     os.replace(tmp, path)
     return path
+
+
+def save_snapshot(run_dir: str | Path, state: dict, copy_files: tuple[str, ...]) -> Path:
+    """Keep the run as it is now, at `state["step"]` = S, as a run directory of its own:
+    `RUN/snapshots/<run>_step<S>/` with this checkpoint and copies of `copy_files` (the config,
+    the loss log up to S, the training-data record). eval-flow scores it like any run (the
+    name says which run and step), so one training run gives a learning curve; its learning
+    rate is wherever the schedule had it at S, not decayed."""
+    run_dir = Path(run_dir)
+    snap = run_dir / SNAPSHOT_DIR / f"{run_dir.resolve().name}_step{int(state['step'])}"
+    snap.mkdir(parents=True, exist_ok=True)
+    for name in copy_files:
+        if (run_dir / name).exists():
+            shutil.copyfile(run_dir / name, snap / name)
+    save_checkpoint(snap, state)
+    return snap
 
 
 def load_checkpoint(run_dir: str | Path, map_location="cpu") -> dict | None:

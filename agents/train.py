@@ -25,11 +25,17 @@ from torch.utils.data import DataLoader, DistributedSampler
 from tqdm import tqdm
 
 from .augment import random_shift, shift_seed
-from .checkpoint import CONFIG_NAME, LOSS_LOG_NAME, load_checkpoint, save_checkpoint
+from .checkpoint import (
+    CONFIG_NAME,
+    LOSS_LOG_NAME,
+    load_checkpoint,
+    save_checkpoint,
+    save_snapshot,
+)
 from .config import FlowGenConfig, from_dict
 from .flow_dataset import FlowDataset, collate, load_demos
 from .models import build_model
-from .train_data import check_same_data, data_record, write_record
+from .train_data import TRAIN_DATA_NAME, check_same_data, data_record, write_record
 
 LOG_FIELDS = ("step", "loss", "lr", "samples_per_s", "elapsed_s")
 
@@ -85,10 +91,13 @@ def train(
     device: str | None = None,
     stop_after: int | None = None,
     progress: bool = True,
+    snapshot_steps=(),
 ) -> dict:
     """Train (or resume) the run in `out_dir`; returns `{"step", "loss"}` at the end.
 
     `stop_after` ends the loop early at that step (after checkpointing), e.g. to test resume.
+    `snapshot_steps`: steps (1..steps−1) at which the run is also kept as it is then, in
+    `out_dir/snapshots/` (`checkpoint.save_snapshot`); they do not change the training.
     """
     rank, world, local_rank = _distributed()
     if device is None:
@@ -97,6 +106,12 @@ def train(
     tc = cfg.train
     if tc.batch_size % world:
         raise ValueError(f"batch_size {tc.batch_size} is not divisible by world size {world}")
+    snapshots = {int(s) for s in snapshot_steps}
+    outside = sorted(s for s in snapshots if not 0 < s < tc.steps)
+    if outside:
+        raise ValueError(
+            f"snapshot steps {outside} are not in 1..{tc.steps - 1} (the last step is the run)"
+        )
 
     resumed = load_checkpoint(out)
     if resumed is not None:
@@ -129,9 +144,7 @@ def train(
     model = build_model(cfg).to(device)
     ema = EMA(model, tc.ema_decay)
     fused = torch.device(device).type in ("cpu", "cuda")  # one kernel for all tensors: ~7x faster
-    opt = torch.optim.AdamW(
-        model.parameters(), lr=tc.lr, weight_decay=tc.weight_decay, fused=fused
-    )
+    opt = torch.optim.AdamW(model.parameters(), lr=tc.lr, weight_decay=tc.weight_decay, fused=fused)
     sched = torch.optim.lr_scheduler.LambdaLR(
         opt, lambda s: lr_factor(s, tc.warmup_steps, tc.steps)
     )
@@ -157,25 +170,25 @@ def train(
             writer.writeheader()
             writer.writerows(log_rows)
 
-    def checkpoint():
+    def checkpoint(snapshot: bool = False):
         rng = torch.get_rng_state()
         if world > 1:
             gathered = [None] * world
             dist.all_gather_object(gathered, rng)
             rng = gathered
         if rank == 0:
-            save_checkpoint(
-                out,
-                {
-                    "model": model.state_dict(),
-                    "ema": ema.model.state_dict(),
-                    "optimizer": opt.state_dict(),
-                    "scheduler": sched.state_dict(),
-                    "step": step,
-                    "rng": rng,
-                    "config": cfg.to_dict(),
-                },
-            )
+            state = {
+                "model": model.state_dict(),
+                "ema": ema.model.state_dict(),
+                "optimizer": opt.state_dict(),
+                "scheduler": sched.state_dict(),
+                "step": step,
+                "rng": rng,
+                "config": cfg.to_dict(),
+            }
+            save_checkpoint(out, state)
+            if snapshot:
+                save_snapshot(out, state, (CONFIG_NAME, LOSS_LOG_NAME, TRAIN_DATA_NAME))
 
     end = tc.steps if stop_after is None else min(tc.steps, stop_after)
     bar = tqdm(total=tc.steps, initial=step, disable=not progress or rank != 0, desc="train")
@@ -205,7 +218,7 @@ def train(
             window.append(last_loss)
             bar.update(1)
             bar.set_postfix(loss=f"{last_loss:.4f}")
-            if step % tc.log_every == 0 or step == end:
+            if step % tc.log_every == 0 or step == end or step in snapshots:
                 now = time.perf_counter()
                 row = {
                     "step": step,
@@ -218,8 +231,8 @@ def train(
                     with log_path.open("a", newline="") as f:
                         csv.DictWriter(f, LOG_FIELDS).writerow(row)
                 window, t_window = [], now
-            if step % tc.ckpt_every == 0 or step == end:
-                checkpoint()
+            if step % tc.ckpt_every == 0 or step == end or step in snapshots:
+                checkpoint(snapshot=step in snapshots)
             if step >= end:
                 break
     bar.close()

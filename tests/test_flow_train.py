@@ -227,6 +227,28 @@ def test_resume_matches_uninterrupted_run(data_dir, tmp_path, shift_px):
         train(other, data_dir, tmp_path / "resumed", progress=False)
 
 
+def test_snapshots_keep_the_run_at_their_steps_and_leave_the_training_alone(data_dir, tmp_path):
+    cfg = _cfg("faf", steps=4)
+    train(cfg, data_dir, tmp_path / "plain", progress=False)
+    train(cfg, data_dir, tmp_path / "run", progress=False, snapshot_steps=(1, 3))
+    plain = torch.load(tmp_path / "plain" / CHECKPOINT_NAME, weights_only=False)
+    final = torch.load(tmp_path / "run" / CHECKPOINT_NAME, weights_only=False)
+    for key in plain["model"]:
+        assert torch.equal(plain["model"][key], final["model"][key]), key
+    snaps = sorted(p.name for p in (tmp_path / "run" / "snapshots").iterdir())
+    assert snaps == ["run_step1", "run_step3"]
+    snap = tmp_path / "run" / "snapshots" / "run_step3"
+    state = torch.load(snap / CHECKPOINT_NAME, weights_only=False)
+    assert state["step"] == 3
+    assert any(not torch.equal(state["ema"][k], final["ema"][k]) for k in final["ema"])
+    model, snap_cfg = load_run(snap)
+    assert snap_cfg == cfg
+    summary = run_summary(snap, snap_cfg)
+    assert summary["trained_steps"] == 3 and summary["data"]["samples"] == 8
+    with pytest.raises(ValueError, match=r"snapshot steps \[4\]"):
+        train(cfg, data_dir, tmp_path / "bad", progress=False, snapshot_steps=(2, 4))
+
+
 def test_cli_train_eval_show_end_to_end(tmp_path, monkeypatch):
     monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
     data = "synthetic:32:3"

@@ -39,6 +39,13 @@ def register(subparsers) -> None:
     p.add_argument("--resnet-weights", default=None, help="local ResNet-18 state dict to load")
     p.add_argument("--device", default=None, help="default: cuda if available, else cpu")
     p.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    p.add_argument(
+        "--snapshot-steps",
+        type=_step_list,
+        default=(),
+        help="comma list of steps at which to keep the run as it is then, in OUT/snapshots/ "
+        "(a learning curve from one run: eval-flow scores each like a run)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -74,6 +81,13 @@ def build_config(args: argparse.Namespace):
     return cfg
 
 
+def _step_list(text: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(s) for s in text.split(",") if s.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a comma list of steps: {text!r}") from None
+
+
 def run(args: argparse.Namespace) -> int:
     import torch
 
@@ -84,6 +98,13 @@ def run(args: argparse.Namespace) -> int:
         torch.set_num_threads(args.threads)
     cfg = build_config(args)
     data_dir = resolve_data_dir(args.data)
-    summary = train(cfg, data_dir, args.out, device=args.device, progress=not args.no_progress)
+    summary = train(
+        cfg,
+        data_dir,
+        args.out,
+        device=args.device,
+        progress=not args.no_progress,
+        snapshot_steps=args.snapshot_steps,
+    )
     print(f"trained {args.method} to step {summary['step']}, last loss {summary['loss']:.5f}")
     return 0
