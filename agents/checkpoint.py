@@ -42,8 +42,7 @@ def save_snapshot(run_dir: str | Path, state: dict, copy_files: tuple[str, ...])
     snap = run_dir / SNAPSHOT_DIR / f"{run_dir.resolve().name}_step{int(state['step'])}"
     snap.mkdir(parents=True, exist_ok=True)
     for name in copy_files:
-        if (run_dir / name).exists():
-            shutil.copyfile(run_dir / name, snap / name)
+        shutil.copyfile(run_dir / name, snap / name)
     save_checkpoint(snap, state)
     return snap
 

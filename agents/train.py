@@ -144,7 +144,9 @@ def train(
     model = build_model(cfg).to(device)
     ema = EMA(model, tc.ema_decay)
     fused = torch.device(device).type in ("cpu", "cuda")  # one kernel for all tensors: ~7x faster
-    opt = torch.optim.AdamW(model.parameters(), lr=tc.lr, weight_decay=tc.weight_decay, fused=fused)
+    opt = torch.optim.AdamW(
+        model.parameters(), lr=tc.lr, weight_decay=tc.weight_decay, fused=fused
+    )
     sched = torch.optim.lr_scheduler.LambdaLR(
         opt, lambda s: lr_factor(s, tc.warmup_steps, tc.steps)
     )
