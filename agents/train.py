@@ -97,7 +97,8 @@ def train(
 
     `stop_after` ends the loop early at that step (after checkpointing), e.g. to test resume.
     `snapshot_steps`: steps (1..steps−1) at which the run is also kept as it is then, in
-    `out_dir/snapshots/` (`checkpoint.save_snapshot`); they do not change the training.
+    `out_dir/snapshots/` (`checkpoint.save_snapshot`); they change neither the training nor
+    the run's own loss log and checkpoints.
     """
     rank, world, local_rank = _distributed()
     if device is None:
@@ -172,7 +173,10 @@ def train(
             writer.writeheader()
             writer.writerows(log_rows)
 
-    def checkpoint(snapshot: bool = False):
+    def checkpoint(main: bool, snapshot: bool = False, snapshot_row: dict | None = None):
+        """Save the run's checkpoint (`main`) and/or a snapshot of it at this step. A snapshot
+        between two loss-log rows gets `snapshot_row` (the steps since the last row) appended
+        to its copy of the log only, so the run's own log is the same with or without it."""
         rng = torch.get_rng_state()
         if world > 1:
             gathered = [None] * world
@@ -188,9 +192,13 @@ def train(
                 "rng": rng,
                 "config": cfg.to_dict(),
             }
-            save_checkpoint(out, state)
+            if main:
+                save_checkpoint(out, state)
             if snapshot:
-                save_snapshot(out, state, (CONFIG_NAME, LOSS_LOG_NAME, TRAIN_DATA_NAME))
+                snap = save_snapshot(out, state, (CONFIG_NAME, LOSS_LOG_NAME, TRAIN_DATA_NAME))
+                if snapshot_row is not None:
+                    with (snap / LOSS_LOG_NAME).open("a", newline="") as f:
+                        csv.DictWriter(f, LOG_FIELDS).writerow(snapshot_row)
 
     end = tc.steps if stop_after is None else min(tc.steps, stop_after)
     bar = tqdm(total=tc.steps, initial=step, disable=not progress or rank != 0, desc="train")
@@ -220,7 +228,8 @@ def train(
             window.append(last_loss)
             bar.update(1)
             bar.set_postfix(loss=f"{last_loss:.4f}")
-            if step % tc.log_every == 0 or step == end or step in snapshots:
+            log_now = step % tc.log_every == 0 or step == end
+            if log_now or step in snapshots:
                 now = time.perf_counter()
                 row = {
                     "step": step,
@@ -229,12 +238,18 @@ def train(
                     "samples_per_s": len(window) * tc.batch_size / max(now - t_window, 1e-9),
                     "elapsed_s": now - t0,
                 }
+            if log_now:
                 if rank == 0:
                     with log_path.open("a", newline="") as f:
                         csv.DictWriter(f, LOG_FIELDS).writerow(row)
                 window, t_window = [], now
-            if step % tc.ckpt_every == 0 or step == end or step in snapshots:
-                checkpoint(snapshot=step in snapshots)
+            ckpt_now = step % tc.ckpt_every == 0 or step == end
+            if ckpt_now or step in snapshots:
+                checkpoint(
+                    main=ckpt_now,
+                    snapshot=step in snapshots,
+                    snapshot_row=None if log_now else row,
+                )
             if step >= end:
                 break
     bar.close()

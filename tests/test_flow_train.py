@@ -249,6 +249,43 @@ def test_snapshots_keep_the_run_at_their_steps_and_leave_the_training_alone(data
         train(cfg, data_dir, tmp_path / "bad", progress=False, snapshot_steps=(2, 4))
 
 
+def _log_steps_and_losses(path: Path) -> list[tuple[int, float]]:
+    rows = path.read_text().strip().splitlines()[1:]
+    return [(int(r.split(",")[0]), float(r.split(",")[1])) for r in rows]
+
+
+def test_snapshot_between_log_and_checkpoint_steps_keeps_the_runs_log_and_saves(
+    data_dir, tmp_path, monkeypatch
+):
+    """A snapshot at a step that is neither a log nor a checkpoint step: the run's loss.csv is
+    that of a run without snapshots, the run's checkpoint is written only at its own steps, and
+    the snapshot's log ends with a row for the steps since the last logged one."""
+    import faf_sim.agents.train as train_module
+
+    cfg = _cfg("faf", steps=4)
+    cfg = replace(cfg, train=replace(cfg.train, log_every=2, ckpt_every=2))
+    train(cfg, data_dir, tmp_path / "plain", progress=False)
+    saved_at = []
+    real_save = train_module.save_checkpoint
+
+    def counting_save(run_dir, state):
+        saved_at.append(state["step"])
+        return real_save(run_dir, state)
+
+    monkeypatch.setattr(train_module, "save_checkpoint", counting_save)
+    train(cfg, data_dir, tmp_path / "run", progress=False, snapshot_steps=(3,))
+    assert saved_at == [2, 4]  # the snapshot at 3 saved only itself
+    plain_log = _log_steps_and_losses(tmp_path / "plain" / "loss.csv")
+    assert [step for step, _ in plain_log] == [2, 4]
+    assert _log_steps_and_losses(tmp_path / "run" / "loss.csv") == plain_log
+    snap_log = _log_steps_and_losses(tmp_path / "run" / "snapshots" / "run_step3" / "loss.csv")
+    assert [step for step, _ in snap_log] == [2, 3] and snap_log[0] == plain_log[0]
+    snap = torch.load(
+        tmp_path / "run" / "snapshots" / "run_step3" / CHECKPOINT_NAME, weights_only=False
+    )
+    assert snap["step"] == 3
+
+
 def test_cli_train_eval_show_end_to_end(tmp_path, monkeypatch):
     monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
     data = "synthetic:32:3"
