@@ -1,7 +1,8 @@
-"""Helpers for tests that handle trained run directories."""
+"""Helpers for tests that handle trained run directories and the scripts that read them."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import shutil
 from pathlib import Path
@@ -15,3 +16,12 @@ def copy_run_with(run: Path, out: Path, section: str, **changes) -> Path:
     cfg[section].update(changes)
     (out / "config.json").write_text(json.dumps(cfg))
     return out
+
+
+def load_script(name: str):
+    """The module of `scripts/<name>.py` (the scripts are not a package)."""
+    path = Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
 import imageio.v2 as imageio
 import numpy as np
 import pytest
 import torch
-from run_helpers import copy_run_with
+from run_helpers import copy_run_with, load_script
 
 from faf_sim.agents.config import preset, with_method
 from faf_sim.agents.drift import (
@@ -159,14 +157,6 @@ def test_kick_report_on_a_tiny_model(demos):
         kick_report(model, demos, region="ee_heuristic")
 
 
-def _load_script(name):
-    path = Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_drift_script_kicks_two_runs_on_the_same_kicks(tmp_path, monkeypatch):
     monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
     train = write_synthetic_dataset(
@@ -181,7 +171,7 @@ def test_drift_script_kicks_two_runs_on_the_same_kicks(tmp_path, monkeypatch):
     assert main(["train-flow", "--method", "faf", "--out", str(runs[0]), *common]) == 0
     assert main(["train-flow", "--method", "faf", "--k", "0", "--out", str(runs[1]), *common]) == 0
     out = tmp_path / "kick.json"
-    script = _load_script("flow_drift")
+    script = load_script("flow_drift")
     argv = ["--runs", ",".join(map(str, runs)), "--data", str(train), "--test-data", str(test)]
     png = tmp_path / "kick.png"
     kick_args = ["--kicks", "10,30", "--no-drift", "--json", str(out), "--png", str(png)]

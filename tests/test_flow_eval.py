@@ -7,7 +7,7 @@ import json
 
 import numpy as np
 import pytest
-from run_helpers import copy_run_with
+from run_helpers import copy_run_with, load_script
 
 from faf_sim.agents.config import check_comparable, preset, with_method
 from faf_sim.agents.evaluate import (
@@ -21,7 +21,7 @@ from faf_sim.agents.flow_dataset import check_disjoint_seeds, load_demos
 from faf_sim.agents.synthetic_data import write_task_file
 from faf_sim.cli import main
 from faf_sim.eval.flow_report import paired_table, per_task_table, report_markdown, seeds_table
-from faf_sim.eval.seed_means import seed_summary
+from faf_sim.eval.seed_means import between_seeds, pool_seed_differences, seed_summary
 
 R = 32  # synthetic image size [px]
 ZERO_SHOT = ("StackCup",)
@@ -174,15 +174,97 @@ def test_seed_summary_averages_each_sample_over_the_seeds_before_pairing():
     # same seed against same seed: seed 1 is runs k0 (3.5) and faf@s1 (2.5), seed 0 is runs
     # k0@s1 (1.5) and faf (1.5)
     assert d["diff_by_seed"] == {"1": pytest.approx(1.0), "0": pytest.approx(0.0)}
+    # over the two runs: mean 0.5, sd 0.7071, t(0.975, 1 dof) = 12.706: 0.5 -+ 6.353
+    runs = d["between_seeds"]
+    assert runs["n"] == 2 and runs["positive"] == 1 and runs["mean"] == pytest.approx(0.5)
+    assert (runs["lo"], runs["hi"]) == (
+        pytest.approx(-5.853, abs=1e-3),
+        pytest.approx(6.853, abs=1e-3),
+    )
     assert "faf" not in section["paired"]
     for group in section["groups"].values():
         group["zero_shot"] = group["in_domain"]
     section["paired"]["k0"]["zero_shot"] = section["paired"]["k0"]["in_domain"]
     table = seeds_table({"seeds": section})
     assert "| faf | 0,1 | 2.00 | 1.50 / 2.50 | - | - |" in table
-    assert "| k0 | 1,0 | 2.50 | 3.50 / 1.50 | +0.50 [" in table and "| +1.00 / +0.00 |" in table
+    assert "| k0 | 1,0 | 2.50 | 3.50 / 1.50 | +0.50 [" in table
+    assert "| +1.00 / +0.00 | +0.50 [-5.85, +6.85] |" in table
     with pytest.raises(ValueError, match="reference group"):
         seed_summary(per_sample, groups, "fm", splits, regions)
+
+
+def test_between_seeds_is_the_t_interval_over_training_runs():
+    # mean 2, sd 1, t(0.975, 2 dof) = 4.3027: 2 -+ 4.3027 / sqrt(3) = 2 -+ 2.4841
+    runs = between_seeds([1.0, 2.0, 3.0])
+    assert runs["mean"] == pytest.approx(2.0) and runs["sd"] == pytest.approx(1.0)
+    assert runs["lo"] == pytest.approx(-0.4841, abs=1e-4)
+    assert runs["hi"] == pytest.approx(4.4841, abs=1e-4)
+    assert runs["positive"] == 3
+    # level 0.5, 1 dof: t(0.75) = 1 (the Cauchy quantile), sd sqrt(2): -2 -+ 1
+    half = between_seeds([-1.0, -3.0], level=0.5)
+    assert (half["lo"], half["hi"]) == (pytest.approx(-3.0), pytest.approx(-1.0))
+    assert half["positive"] == 0
+    one = between_seeds([1.5])
+    assert one["n"] == 1 and one["lo"] is None and one["sd"] is None
+    for bad in ([], [1.0, float("nan")]):
+        with pytest.raises(ValueError, match="non-empty list"):
+            between_seeds(bad)
+
+
+def _seeds_json(tasks, diffs, reference="faf"):
+    """An eval-flow JSON with only what pooling reads: meta and the seeds section."""
+    return {
+        "meta": {"zero_shot_tasks": list(tasks), "test_data": "data_test"},
+        "seeds": {
+            "reference": reference,
+            "paired": {
+                group: {"in_domain": {"ee_exact": {"diff_by_seed": by_seed}}}
+                for group, by_seed in diffs.items()
+            },
+        },
+    }
+
+
+def test_pooling_counts_each_run_once_across_jsons():
+    split_a = _seeds_json(("StackCup",), {"k0": {"0": 1.0, "1": 3.0}})
+    later = _seeds_json(("StackCup",), {"k0": {"1": 3.0, "2": 2.0}})  # seed 1 again: same runs
+    split_b = _seeds_json(("CloseBox",), {"k0": {"0": -2.0, "1": float("nan")}})
+    pooled = pool_seed_differences([split_a, later, split_b], "in_domain", "ee_exact")
+    k0 = pooled["groups"]["k0"]
+    assert sorted(u["diff"] for u in k0["units"]) == [-2.0, 1.0, 2.0, 3.0]  # NaN: empty region
+    assert k0["n"] == 4 and k0["mean"] == pytest.approx(1.0) and k0["positive"] == 3
+    clash = _seeds_json(("StackCup",), {"k0": {"1": 2.5}})
+    with pytest.raises(ValueError, match="not the same runs"):
+        pool_seed_differences([split_a, clash], "in_domain", "ee_exact")
+    with pytest.raises(ValueError, match="references differ"):
+        pool_seed_differences([split_a, _seeds_json(("X",), {}, "fm")], "in_domain", "ee_exact")
+    with pytest.raises(ValueError, match="no seeds section"):
+        pool_seed_differences([split_a, {"meta": {}}], "in_domain", "ee_exact")
+
+
+def test_seed_pool_script_writes_the_pooled_table(tmp_path):
+    def full(tasks, by_seed):  # the same differences in every split and region
+        entry = {"diff_by_seed": by_seed}
+        regions = {"ee_exact": entry, "ee_heuristic": entry}
+        results = _seeds_json(tasks, {})
+        results["seeds"]["paired"]["k0"] = {"in_domain": regions, "zero_shot": regions}
+        return results
+
+    paths = []
+    for name, tasks, by_seed in (
+        ("a", ("StackCup",), {"0": -1.0, "1": 2.0}),
+        ("b", ("X",), {"0": 2.0}),
+    ):
+        paths.append(tmp_path / f"{name}.json")
+        paths[-1].write_text(json.dumps(full(tasks, by_seed)))
+    out = tmp_path / "pool.json"
+    assert load_script("flow_seed_pool").main([*map(str, paths), "--json", str(out)]) == 0
+    k0 = json.loads(out.read_text())["regions"]["ee_exact"]["in_domain"]["groups"]["k0"]
+    assert k0["n"] == 3 and k0["mean"] == pytest.approx(1.0) and k0["positive"] == 2
+    text = out.with_suffix(".md").read_text()
+    # mean 1, sd sqrt(3), t(0.975, 2 dof) 4.3027: 1 -+ 4.3027
+    assert "| k0 | +1.00 | [-3.30, +5.30] | 2/3 |" in text
+    assert "[StackCup] s0 -1.00, s1 +2.00; [X] s0 +2.00" in text
 
 
 def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):

@@ -20,6 +20,13 @@ def _num(value, digits: int = 2) -> str:
     )
 
 
+def _interval(between: dict | None) -> str:
+    """'mean [lo, hi]' of a `seed_means.between_seeds` result; '-' without an interval."""
+    if not between or between.get("lo") is None:
+        return "-"
+    return f"{between['mean']:+.2f} [{between['lo']:+.2f}, {between['hi']:+.2f}]"
+
+
 def paired_table(results: dict, region: str = "ee_exact") -> str:
     """Rows = methods; per split: ADE(method) − ADE(reference) [px], its 95% interval, and on
     how many of the paired samples the method is worse. An interval above 0 = the reference
@@ -48,12 +55,13 @@ def paired_table(results: dict, region: str = "ee_exact") -> str:
 
 def seeds_table(results: dict, region: str = "ee_exact") -> str:
     """Rows = methods with their training seeds; per split: ADE averaged over the seeds, each
-    seed's ADE, the paired difference of the seed-averaged ADE to the reference's, and the
-    difference to the reference's run of the same seed, seed by seed."""
+    seed's ADE, the paired difference of the seed-averaged ADE to the reference's, the
+    difference to the reference's run of the same seed, seed by seed, and the mean of those
+    with its t interval over the runs ('-' for JSONs from before it was computed)."""
     seeds = results.get("seeds") or {}
     header = ["Method", "seeds"]
     for split in EVAL_SPLITS:
-        header += [f"{split} ADE", "per seed", "ΔADE [95% CI]", "Δ per seed"]
+        header += [f"{split} ADE", "per seed", "ΔADE [95% CI]", "Δ per seed", "Δ [t 95%, runs]"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for group, entry in seeds.get("groups", {}).items():
         row = [group, ",".join(str(s) for s in entry.get("train_seeds", [])) or "-"]
@@ -66,6 +74,7 @@ def seeds_table(results: dict, region: str = "ee_exact") -> str:
             )
             by_seed = (d or {}).get("diff_by_seed") or {}
             row.append(" / ".join(f"{v:+.2f}" for v in by_seed.values()) or "-")
+            row.append(_interval((d or {}).get("between_seeds")))
         lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines)
 
@@ -208,7 +217,8 @@ def report_markdown(results: dict) -> str:
                 "the seed); ΔADE: the paired difference of the seed-averaged per-sample ADE to "
                 f"{reference}'s, with its bootstrap interval over the test samples; Δ per seed: "
                 f"ADE against {reference}'s run of the same training seed (same initial weights "
-                "and batches).",
+                "and batches); Δ [t 95%, runs]: the mean of those and its Student-t interval, "
+                "the training run as the unit (what a second training run would show).",
                 "",
                 seeds_table(results, region),
                 "",

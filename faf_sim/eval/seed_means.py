@@ -6,14 +6,88 @@ training run of the same method would differ. With runs of each method from seve
 training seeds, each sample's ADE is first averaged over the method's runs, then the paired
 bootstrap is taken on those averages: the difference of two methods, not of two runs. The
 per-run means beside it show the spread between seeds.
+
+That interval still holds the trained runs fixed. Whether a method beats another is a claim
+about training runs, so `between_seeds` takes the training run as the unit: the same-seed
+differences d_s = ADE(method, seed s) − ADE(reference, seed s), their mean and its Student-t
+interval over the seeds. `pool_seed_differences` gathers those d_s from several eval-flow
+JSONs (other splits, later seeds), each (split, test set, seed) once.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from .bootstrap import paired_bootstrap
 from .flow_metrics import mean_scores
+
+
+def between_seeds(diffs, level: float = 0.95) -> dict:
+    """The mean of per-training-run differences and its Student-t interval at `level`.
+
+    `diffs`: one paired difference per training seed (method − reference, px). Returns
+    `{"n", "mean", "sd", "lo", "hi", "positive"}`: `sd` is the sample standard deviation,
+    `positive` how many differences are above 0 (the reference better in that run). With one
+    difference `sd`, `lo` and `hi` are None: one run says nothing of the spread."""
+    d = np.asarray(list(diffs), dtype=np.float64)
+    if d.ndim != 1 or d.size == 0 or np.isnan(d).any():
+        raise ValueError(f"expected a non-empty list of numbers, got {list(diffs)}")
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level {level} is not in (0, 1)")
+    n = int(d.size)
+    out = {"n": n, "mean": float(d.mean()), "sd": None, "lo": None, "hi": None}
+    out["positive"] = int((d > 0).sum())
+    if n >= 2:
+        from scipy.stats import t  # here, not at import: faf_sim imports fast without it
+
+        sd = float(d.std(ddof=1))
+        half = float(t.ppf(0.5 + level / 2.0, n - 1)) * sd / math.sqrt(n)
+        out.update(sd=sd, lo=out["mean"] - half, hi=out["mean"] + half)
+    return out
+
+
+def pool_seed_differences(results_list, split: str, region: str) -> dict:
+    """Same-seed differences to the reference, gathered from several eval-flow JSONs.
+
+    Each JSON's `seeds` section gives, per group, `diff_by_seed`. A unit is (zero-shot tasks,
+    test set, group, seed): a run scored in two JSONs counts once, and must have the same
+    difference in both (the same runs on the same samples). Returns `{group: {"units":
+    [{"zero_shot_tasks", "test_data", "seed", "diff"}, ...], **between_seeds(diffs)}}` for
+    the groups with at least one unit; the reference must be the same in every JSON."""
+    units: dict = {}  # group -> {(tasks, test data, seed): diff}
+    reference = None
+    for results in results_list:
+        seeds = results.get("seeds")
+        if not seeds:
+            raise ValueError("an eval-flow JSON has no seeds section (no seed replicates)")
+        if reference not in (None, seeds["reference"]):
+            raise ValueError(f"references differ: {reference!r} and {seeds['reference']!r}")
+        reference = seeds["reference"]
+        meta = results.get("meta", {})
+        where = (tuple(meta.get("zero_shot_tasks", ())), meta.get("test_data"))
+        for group, by_split in seeds.get("paired", {}).items():
+            d = by_split.get(split, {}).get(region) or {}
+            for seed, diff in (d.get("diff_by_seed") or {}).items():
+                if diff is None or math.isnan(diff):
+                    continue  # the region is empty on this split
+                key = (*where, str(seed))
+                known = units.setdefault(group, {})
+                if key in known and not math.isclose(known[key], diff, abs_tol=1e-9):
+                    raise ValueError(
+                        f"{group} seed {seed} on {where} scored {known[key]} and {diff}: not "
+                        "the same runs on the same samples"
+                    )
+                known[key] = diff
+    pooled = {}
+    for group, by_key in units.items():
+        listed = [
+            {"zero_shot_tasks": list(tasks), "test_data": test, "seed": int(seed), "diff": diff}
+            for (tasks, test, seed), diff in by_key.items()
+        ]
+        pooled[group] = {"units": listed, **between_seeds([u["diff"] for u in listed])}
+    return {"reference": reference, "split": split, "region": region, "groups": pooled}
 
 
 def seed_mean_scores(per_sample: dict, groups: dict, splits, regions) -> dict:
@@ -90,5 +164,8 @@ def seed_summary(
                 run_ade = dict(zip(entry["train_seeds"], entry[split][region]["ade_runs"]))
                 ref_ade = dict(zip(ref["train_seeds"], ref[split][region]["ade_runs"]))
                 d["diff_by_seed"] = {str(s): run_ade[s] - ref_ade[s] for s in common}
+                diffs = list(d["diff_by_seed"].values())
+                if len(diffs) >= 2 and not np.isnan(diffs).any():  # the training run as unit
+                    d["between_seeds"] = between_seeds(diffs)
                 section["paired"][group][split][region] = d
     return section
