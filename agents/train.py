@@ -254,6 +254,8 @@ def train(
                 break
     bar.close()
     summary = {"step": step, "loss": last_loss}
+    if torch.device(device).type == "cuda":  # what a GPU run needs to know before scaling up
+        summary["max_memory_allocated_gib"] = torch.cuda.max_memory_allocated(device) / 2**30
     if rank == 0:
         (out / "train_summary.json").write_text(json.dumps(summary) + "\n")
     return summary

@@ -359,3 +359,19 @@ def test_ddp_training_with_two_processes(data_dir, tmp_path):
     state = torch.load(tmp_path / "ddp" / CHECKPOINT_NAME, weights_only=False)
     assert state["step"] == 2 and len(state["rng"]) == 2
     assert not torch.equal(state["rng"][0], state["rng"][1])  # ranks draw their own noise
+
+
+@pytest.mark.slow  # ~1 min: bench-flow and three short trainings at the tiny preset
+def test_device_paper_check_script_runs_its_cpu_smoke_path(tmp_path):
+    import subprocess
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "device_paper_check.sh"
+    env = dict(os.environ, OUT=str(tmp_path), PRESET="tiny", DEVICE="cpu", STEPS="3")
+    env.update(BATCH="8", DIFFUSION_BATCH="4", FAF_SIM_CACHE=str(tmp_path / "cache"))
+    subprocess.run(["bash", str(script)], env=env, check=True, capture_output=True)
+    bench = json.loads((tmp_path / "bench_flow.json").read_text())
+    assert set(bench) == {"faf_ms", "fm_ms", "diffusion_ms"}
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert set(summary) == {"faf", "fm", "diffusion"}
+    assert summary["diffusion"]["batch_size"] == 4 and summary["faf"]["batch_size"] == 8
+    assert all(entry["timed_steps"] == 3 and entry["s_per_step"] > 0 for entry in summary.values())
