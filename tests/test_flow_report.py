@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from faf_sim.eval.flow_report import markdown_table, reach_table
+from faf_sim.eval.flow_report import markdown_table, reach_table, seeds_table
 
 
 def _results():
@@ -49,3 +49,22 @@ def test_reach_table_keeps_only_the_methods_whose_reach_was_measured():
     assert "| fm |" not in table
     old_only = {"methods": {"fm": _results()["methods"]["fm"]}}
     assert reach_table(old_only) is None
+
+
+def test_seeds_table_computes_the_interval_over_runs_for_a_json_without_it():
+    ade = {"ade": 10.0, "ade_runs": [9.0, 11.0]}
+    group = {"train_seeds": [0, 1], "in_domain": {"ee_exact": ade}, "zero_shot": {"ee_exact": ade}}
+    d = {"diff": 1.0, "lo": 0.5, "hi": 1.5, "n": 30, "diff_by_seed": {"0": 0.0, "1": 2.0}}
+    one_seed = {**d, "diff_by_seed": {"0": 3.0}}
+    results = {
+        "seeds": {
+            "groups": {"faf": group, "k0": group},
+            "paired": {"k0": {"in_domain": {"ee_exact": d}, "zero_shot": {"ee_exact": one_seed}}},
+        }
+    }
+    row = _row(seeds_table(results), "k0")
+    # in-domain: 0 and 2: mean 1, sd sqrt(2), t(0.975, 1 dof) 12.706: 1 -+ 12.706
+    assert row[2:7] == ["10.00", "9.00 / 11.00", "+1.00 [+0.50, +1.50]", "+0.00 / +2.00"] + [
+        "+1.00 [-11.71, +13.71]"
+    ]
+    assert row[-1] == "-"  # one seed: no interval over runs

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 from .flow_metrics import EVAL_SPLITS
+from .seed_means import between_seeds
 
 REPORT_REGIONS = ("ee_exact", "ee_heuristic", "all")
 
@@ -57,7 +58,7 @@ def seeds_table(results: dict, region: str = "ee_exact") -> str:
     """Rows = methods with their training seeds; per split: ADE averaged over the seeds, each
     seed's ADE, the paired difference of the seed-averaged ADE to the reference's, the
     difference to the reference's run of the same seed, seed by seed, and the mean of those
-    with its t interval over the runs ('-' for JSONs from before it was computed)."""
+    with its t interval over the runs."""
     seeds = results.get("seeds") or {}
     header = ["Method", "seeds"]
     for split in EVAL_SPLITS:
@@ -74,7 +75,11 @@ def seeds_table(results: dict, region: str = "ee_exact") -> str:
             )
             by_seed = (d or {}).get("diff_by_seed") or {}
             row.append(" / ".join(f"{v:+.2f}" for v in by_seed.values()) or "-")
-            row.append(_interval((d or {}).get("between_seeds")))
+            between = (d or {}).get("between_seeds")
+            diffs = list(by_seed.values())
+            if between is None and len(diffs) >= 2 and not any(map(math.isnan, diffs)):
+                between = between_seeds(diffs)  # a JSON from before eval-flow stored it
+            row.append(_interval(between))
         lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines)
 
