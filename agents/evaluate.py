@@ -350,7 +350,12 @@ def evaluate_runs(
 def run_summary(run_dir, cfg: FlowGenConfig) -> dict:
     """What a results table should say of a run: preset, steps, batch, last loss, train time,
     and its training data (`agents/train_data`; None for runs from before the record)."""
-    out = {"preset": cfg.preset, "steps": cfg.train.steps, "batch_size": cfg.train.batch_size}
+    out = {
+        "preset": cfg.preset,
+        "steps": cfg.train.steps,
+        "batch_size": cfg.train.batch_size,
+        "seed": cfg.train.seed,  # pairs runs of one seed across JSONs (seed_means)
+    }
     out["data"] = train_data.summary(train_data.read_record(run_dir))
     log = Path(run_dir) / LOSS_LOG_NAME
     if log.exists():

@@ -238,8 +238,44 @@ def test_pooling_counts_each_run_once_across_jsons():
         pool_seed_differences([split_a, clash], "in_domain", "ee_exact")
     with pytest.raises(ValueError, match="references differ"):
         pool_seed_differences([split_a, _seeds_json(("X",), {}, "fm")], "in_domain", "ee_exact")
-    with pytest.raises(ValueError, match="no seeds section"):
+    with pytest.raises(ValueError, match="neither a seeds nor a paired section"):
         pool_seed_differences([split_a, {"meta": {}}], "in_domain", "ee_exact")
+
+
+def test_pooling_takes_one_seed_jsons_from_their_paired_section():
+    """A JSON of one run per method (seed 3 of each) has no seeds section: its paired
+    differences count where the method's run has the reference's seed."""
+
+    def method(seed):
+        return {"train": {"seed": seed}}
+
+    def paired(diff):
+        return {"in_domain": {"ee_exact": {"diff": diff}}}
+
+    seed3 = {
+        "meta": {"zero_shot_tasks": ["StackCup"], "test_data": "data_test"},
+        "methods": {
+            "faf": method(3),
+            "k0": method(3),
+            "k0@other_seed": method(4),  # not the reference's seed: no same-seed pair
+            "faf@again": method(3),  # the reference's own method: never a unit
+            "static": {},
+        },
+        "paired": {
+            "reference": "faf",
+            "methods": {
+                "k0": paired(-0.5),
+                "k0@other_seed": paired(9.0),
+                "faf@again": paired(0.1),
+                "static": paired(100.0),
+            },
+        },
+    }
+    earlier = _seeds_json(("StackCup",), {"k0": {"0": 1.0, "3": -0.5}})  # seed 3 scored before
+    pooled = pool_seed_differences([earlier, seed3], "in_domain", "ee_exact")
+    assert set(pooled["groups"]) == {"k0"}
+    k0 = pooled["groups"]["k0"]
+    assert sorted((u["seed"], u["diff"]) for u in k0["units"]) == [(0, 1.0), (3, -0.5)]
 
 
 def test_seed_pool_script_writes_the_pooled_table(tmp_path):

@@ -51,35 +51,53 @@ def between_seeds(diffs, level: float = 0.95) -> dict:
 def pool_seed_differences(results_list, split: str, region: str) -> dict:
     """Same-seed differences to the reference, gathered from several eval-flow JSONs.
 
-    Each JSON's `seeds` section gives, per group, `diff_by_seed`. A unit is (zero-shot tasks,
-    test set, group, seed): a run scored in two JSONs counts once, and must have the same
-    difference in both (the same runs on the same samples). Returns `{group: {"units":
-    [{"zero_shot_tasks", "test_data", "seed", "diff"}, ...], **between_seeds(diffs)}}` for
-    the groups with at least one unit; the reference must be the same in every JSON."""
+    A JSON gives units from its `seeds` section (`diff_by_seed` of each group) and from its
+    `paired` section, for each method whose run has the reference's training seed (recorded
+    by eval-flow as `methods[name]["train"]["seed"]`; a JSON of one seed of every method has no
+    seeds section). A method `m@run` belongs to group `m`. A unit is (zero-shot tasks, test
+    set, group, seed): a run scored in two JSONs counts once, and must have the same
+    difference in both (the same runs on the same samples). Returns `{"reference", "split",
+    "region", "groups": {group: {"units": [{"zero_shot_tasks", "test_data", "seed", "diff"},
+    ...], **between_seeds(diffs)}}}` for the groups with at least one unit; the reference must
+    be the same in every JSON."""
     units: dict = {}  # group -> {(tasks, test data, seed): diff}
     reference = None
+
+    def add(where, group, seed, diff):
+        if diff is None or math.isnan(diff):
+            return  # the region is empty on this split
+        key = (*where, str(seed))
+        known = units.setdefault(group, {})
+        if key in known and not math.isclose(known[key], diff, abs_tol=1e-9):
+            raise ValueError(
+                f"{group} seed {seed} on {where} scored {known[key]} and {diff}: not the same "
+                "runs on the same samples"
+            )
+        known[key] = diff
+
     for results in results_list:
-        seeds = results.get("seeds")
-        if not seeds:
-            raise ValueError("an eval-flow JSON has no seeds section (no seed replicates)")
-        if reference not in (None, seeds["reference"]):
-            raise ValueError(f"references differ: {reference!r} and {seeds['reference']!r}")
-        reference = seeds["reference"]
+        seeds = results.get("seeds") or {}
+        paired = results.get("paired") or {}
+        methods = results.get("methods", {})
+        ref = seeds.get("reference") or paired.get("reference")
+        if ref is None:
+            raise ValueError("an eval-flow JSON has neither a seeds nor a paired section")
+        if reference not in (None, ref):
+            raise ValueError(f"references differ: {reference!r} and {ref!r}")
+        reference = ref
         meta = results.get("meta", {})
         where = (tuple(meta.get("zero_shot_tasks", ())), meta.get("test_data"))
         for group, by_split in seeds.get("paired", {}).items():
             d = by_split.get(split, {}).get(region) or {}
             for seed, diff in (d.get("diff_by_seed") or {}).items():
-                if diff is None or math.isnan(diff):
-                    continue  # the region is empty on this split
-                key = (*where, str(seed))
-                known = units.setdefault(group, {})
-                if key in known and not math.isclose(known[key], diff, abs_tol=1e-9):
-                    raise ValueError(
-                        f"{group} seed {seed} on {where} scored {known[key]} and {diff}: not "
-                        "the same runs on the same samples"
-                    )
-                known[key] = diff
+                add(where, group, seed, diff)
+        ref_seed = (methods.get(ref, {}).get("train") or {}).get("seed")
+        for name, by_split in paired.get("methods", {}).items():
+            seed = (methods.get(name, {}).get("train") or {}).get("seed")
+            group = name.split("@")[0]
+            if ref_seed is not None and seed == ref_seed and group != ref:
+                d = by_split.get(split, {}).get(region) or {}
+                add(where, group, seed, d.get("diff"))
     pooled = {}
     for group, by_key in units.items():
         listed = [
