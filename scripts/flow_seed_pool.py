@@ -20,7 +20,7 @@ from pathlib import Path
 
 from faf_sim.eval.flow_metrics import EVAL_SPLITS
 from faf_sim.eval.provenance import git_commit
-from faf_sim.eval.seed_means import pool_seed_differences
+from faf_sim.eval.seed_means import between_seeds, pool_seed_differences
 
 REGIONS = ("ee_exact", "ee_heuristic")
 
@@ -30,6 +30,14 @@ def _cell(entry: dict | None) -> list[str]:
         return ["-", "-", "-"]
     interval = "-" if entry["lo"] is None else f"[{entry['lo']:+.2f}, {entry['hi']:+.2f}]"
     return [f"{entry['mean']:+.2f}", interval, f"{entry['positive']}/{entry['n']}"]
+
+
+def _split_mean(units: list[dict]) -> str:
+    """', mean m [lo, hi]' of one split's runs (the split alone); '' for a single run."""
+    if len(units) < 2:
+        return ""
+    entry = between_seeds([u["diff"] for u in units])
+    return f": mean {entry['mean']:+.2f} [{entry['lo']:+.2f}, {entry['hi']:+.2f}]"
 
 
 def markdown(pooled: dict) -> str:
@@ -49,14 +57,23 @@ def markdown(pooled: dict) -> str:
             for result in by_split.values():
                 row += _cell(result["groups"].get(group))
             lines.append("| " + " | ".join(row) + " |")
-        lines += ["", "Units, one training run each: [held-out tasks] seed Δ [px]", ""]
+        lines += [
+            "",
+            "Units, one training run each: [held-out tasks] seed Δ [px], and the mean over",
+            "that split's runs with its t 95% interval",
+            "",
+        ]
         for split, result in by_split.items():
             for group in groups:
                 by_split_tasks: dict = {}
                 for u in result["groups"].get(group, {}).get("units", []):
-                    cell = f"s{u['seed']} {u['diff']:+.2f}"
-                    by_split_tasks.setdefault("+".join(u["zero_shot_tasks"]), []).append(cell)
-                listed = "; ".join(f"[{t}] " + ", ".join(c) for t, c in by_split_tasks.items())
+                    by_split_tasks.setdefault("+".join(u["zero_shot_tasks"]), []).append(u)
+                listed = "; ".join(
+                    f"[{t}] "
+                    + ", ".join(f"s{u['seed']} {u['diff']:+.2f}" for u in units)
+                    + _split_mean(units)
+                    for t, units in by_split_tasks.items()
+                )
                 lines.append(f"- {split}, {group}: {listed or '-'}")
         lines.append("")
     return "\n".join(lines)

@@ -300,7 +300,8 @@ def test_seed_pool_script_writes_the_pooled_table(tmp_path):
     text = out.with_suffix(".md").read_text()
     # mean 1, sd sqrt(3), t(0.975, 2 dof) 4.3027: 1 -+ 4.3027
     assert "| k0 | +1.00 | [-3.30, +5.30] | 2/3 |" in text
-    assert "[StackCup] s0 -1.00, s1 +2.00; [X] s0 +2.00" in text
+    # StackCup alone: mean 0.5, sd 2.1213, t(0.975, 1 dof) 12.706: 0.5 -+ 19.06
+    assert "[StackCup] s0 -1.00, s1 +2.00: mean +0.50 [-18.56, +19.56]; [X] s0 +2.00" in text
 
 
 def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):
