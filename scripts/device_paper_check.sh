@@ -38,6 +38,7 @@ if [[ $DEVICE == cuda* ]]; then
     # pyproject's package-dir installs it (tasks/, agents/, assets/ inside faf_sim/), which
     # needs no build backend
     python3 -m pip install -q --no-index --no-deps --no-compile --target /tmp/site .whl/*.whl
+    rm -rf /tmp/site/faf_sim  # a warm machine keeps the last call's copy
     cp -r faf_sim /tmp/site/faf_sim
     for sub in tasks agents assets; do cp -r "$sub" "/tmp/site/faf_sim/$sub"; done
     export PYTHONPATH=/tmp/site
