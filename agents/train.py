@@ -229,7 +229,8 @@ def train(
             bar.update(1)
             bar.set_postfix(loss=f"{last_loss:.4f}")
             log_now = step % tc.log_every == 0 or step == end
-            if log_now or step in snapshots:
+            snap_now = step in snapshots
+            if log_now or snap_now:
                 now = time.perf_counter()
                 row = {
                     "step": step,
@@ -244,11 +245,12 @@ def train(
                         csv.DictWriter(f, LOG_FIELDS).writerow(row)
                 window, t_window = [], now
             ckpt_now = step % tc.ckpt_every == 0 or step == end
-            if ckpt_now or step in snapshots:
+            if ckpt_now or snap_now:
                 checkpoint(
                     main=ckpt_now,
-                    snapshot=step in snapshots,
-                    snapshot_row=None if log_now else row,
+                    snapshot=snap_now,
+                    # `row` exists only on log and snapshot steps
+                    snapshot_row=row if snap_now and not log_now else None,
                 )
             if step >= end:
                 break

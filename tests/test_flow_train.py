@@ -286,6 +286,14 @@ def test_snapshot_between_log_and_checkpoint_steps_keeps_the_runs_log_and_saves(
     assert snap["step"] == 3
 
 
+def test_checkpoint_steps_between_log_rows_train_through(data_dir, tmp_path):
+    """Checkpoints more often than loss rows (no snapshots): every step saves, rows at 3, 4."""
+    cfg = _cfg("faf", steps=4)
+    cfg = replace(cfg, train=replace(cfg.train, log_every=3, ckpt_every=1))
+    assert train(cfg, data_dir, tmp_path / "run", progress=False)["step"] == 4
+    assert [s for s, _ in _log_steps_and_losses(tmp_path / "run" / "loss.csv")] == [3, 4]
+
+
 def test_cli_train_eval_show_end_to_end(tmp_path, monkeypatch):
     monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
     data = "synthetic:32:3"
