@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 
 from .flow_metrics import EVAL_SPLITS
-from .seed_means import between_seeds
+from .seed_means import between_seeds_if_any
 
 REPORT_REGIONS = ("ee_exact", "ee_heuristic", "all")
 
@@ -75,10 +75,8 @@ def seeds_table(results: dict, region: str = "ee_exact") -> str:
             )
             by_seed = (d or {}).get("diff_by_seed") or {}
             row.append(" / ".join(f"{v:+.2f}" for v in by_seed.values()) or "-")
-            between = (d or {}).get("between_seeds")
-            diffs = list(by_seed.values())
-            if between is None and len(diffs) >= 2 and not any(map(math.isnan, diffs)):
-                between = between_seeds(diffs)  # a JSON from before eval-flow stored it
+            # a JSON from before eval-flow stored it: computed from its diff_by_seed
+            between = (d or {}).get("between_seeds") or between_seeds_if_any(by_seed.values())
             row.append(_interval(between))
         lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines)

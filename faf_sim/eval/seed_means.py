@@ -48,6 +48,15 @@ def between_seeds(diffs, level: float = 0.95) -> dict:
     return out
 
 
+def between_seeds_if_any(diffs) -> dict | None:
+    """`between_seeds(diffs)` where it has an interval (two or more differences, none NaN: a
+    region empty on a split is NaN for every run); None otherwise."""
+    diffs = list(diffs)
+    if len(diffs) < 2 or any(math.isnan(v) for v in diffs):
+        return None
+    return between_seeds(diffs)
+
+
 def pool_seed_differences(results_list, split: str, region: str) -> dict:
     """Same-seed differences to the reference, gathered from several eval-flow JSONs.
 
@@ -182,8 +191,8 @@ def seed_summary(
                 run_ade = dict(zip(entry["train_seeds"], entry[split][region]["ade_runs"]))
                 ref_ade = dict(zip(ref["train_seeds"], ref[split][region]["ade_runs"]))
                 d["diff_by_seed"] = {str(s): run_ade[s] - ref_ade[s] for s in common}
-                diffs = list(d["diff_by_seed"].values())
-                if len(diffs) >= 2 and not np.isnan(diffs).any():  # the training run as unit
-                    d["between_seeds"] = between_seeds(diffs)
+                between = between_seeds_if_any(d["diff_by_seed"].values())
+                if between is not None:  # the training run as the unit
+                    d["between_seeds"] = between
                 section["paired"][group][split][region] = d
     return section
