@@ -64,7 +64,7 @@ python3 - "$RUNS" "$PRESET" <<'EOF' | tee "$OUT/summary.json"
 import csv, json, sys
 from pathlib import Path
 
-from faf_sim.agents.config import preset
+from faf_sim.agents.flow.config import preset
 
 runs, name = Path(sys.argv[1]), sys.argv[2]
 total_steps = preset(name).train.steps

@@ -22,9 +22,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from faf_sim.agents.checkpoint import CONFIG_NAME, load_run
-from faf_sim.agents.config import check_comparable, load_config, method_name
-from faf_sim.agents.drift import (
+from faf_sim.agents.common.checkpoint import CONFIG_NAME
+from faf_sim.agents.flow.config import check_comparable, load_config, method_name
+from faf_sim.agents.flow.dataset import check_disjoint_seeds
+from faf_sim.agents.flow.drift import (
     DEFAULT_DELTAS_PX,
     DRIFT_REGIONS,
     drift_report,
@@ -32,8 +33,8 @@ from faf_sim.agents.drift import (
     format_report,
     kick_report,
 )
-from faf_sim.agents.evaluate import DemoCache
-from faf_sim.agents.flow_dataset import check_disjoint_seeds
+from faf_sim.agents.flow.evaluate import DemoCache
+from faf_sim.agents.flow.models import load_run
 from faf_sim.eval.bootstrap import paired_bootstrap
 from faf_sim.eval.flow_metrics import EVAL_SPLITS
 from faf_sim.eval.kick_plot import save_kick_image

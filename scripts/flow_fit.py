@@ -20,10 +20,10 @@ from pathlib import Path
 
 import torch
 
-from faf_sim.agents.checkpoint import load_run
-from faf_sim.agents.config import method_name
-from faf_sim.agents.evaluate import DemoCache, curve_subset, predict, score
-from faf_sim.agents.flow_dataset import check_disjoint_seeds
+from faf_sim.agents.flow.config import method_name
+from faf_sim.agents.flow.dataset import check_disjoint_seeds
+from faf_sim.agents.flow.evaluate import DemoCache, curve_subset, predict, score
+from faf_sim.agents.flow.models import load_run
 from faf_sim.eval.flow_metrics import static_flow
 from faf_sim.eval.provenance import git_commit
 

@@ -3,8 +3,8 @@
 import pytest
 import torch
 
-from faf_sim.agents.augment import random_shift, shift_seed
-from faf_sim.agents.flow_dataset import to_pixels
+from faf_sim.agents.flow.augment import random_shift, shift_seed
+from faf_sim.agents.flow.dataset import to_pixels
 
 S = 16
 

@@ -103,8 +103,8 @@ def test_reader_and_torch_datasets(demo_file):
         assert sample["actions"].shape == (4, 8)
         assert sample["action_valid"].tolist() == [True, True, False, False]
     torch = pytest.importorskip("torch")
-    from faf_sim.agents.demo_datasets import DemoFlowDataset, DemoPolicyDataset
-    from faf_sim.agents.flow_dataset import load_demos
+    from faf_sim.agents.flow.dataset import load_demos
+    from faf_sim.agents.flow.lazy_dataset import DemoFlowDataset, DemoPolicyDataset
 
     flow = DemoFlowDataset(demo_file.parent, split="train", image_size=32)
     item = flow[0]

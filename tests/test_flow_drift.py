@@ -10,18 +10,18 @@ import pytest
 import torch
 from run_helpers import copy_run_with, load_script
 
-from faf_sim.agents.config import preset, with_method
-from faf_sim.agents.drift import (
+from faf_sim.agents.flow.config import preset, with_method
+from faf_sim.agents.flow.dataset import load_demos
+from faf_sim.agents.flow.drift import (
     drift_report,
     feedback_gain,
     format_kick_report,
     format_report,
     kick_report,
 )
-from faf_sim.agents.evaluate import batches
-from faf_sim.agents.flow_dataset import load_demos
-from faf_sim.agents.models import build_model
-from faf_sim.agents.synthetic_data import write_synthetic_dataset
+from faf_sim.agents.flow.evaluate import batches
+from faf_sim.agents.flow.models import build_model
+from faf_sim.agents.flow.synthetic_data import write_synthetic_dataset
 from faf_sim.cli import main
 from faf_sim.eval.kick_plot import PANEL_W
 

@@ -9,16 +9,16 @@ import numpy as np
 import pytest
 from run_helpers import copy_run_with, load_script
 
-from faf_sim.agents.config import check_comparable, preset, with_method
-from faf_sim.agents.evaluate import (
+from faf_sim.agents.flow.config import check_comparable, preset, with_method
+from faf_sim.agents.flow.dataset import check_disjoint_seeds, load_demos
+from faf_sim.agents.flow.evaluate import (
     DemoCache,
     curve_subset,
     paired_differences,
     per_task_ade,
     seed_groups,
 )
-from faf_sim.agents.flow_dataset import check_disjoint_seeds, load_demos
-from faf_sim.agents.synthetic_data import write_task_file
+from faf_sim.agents.flow.synthetic_data import write_task_file
 from faf_sim.cli import main
 from faf_sim.eval.flow_report import paired_table, per_task_table, report_markdown, seeds_table
 from faf_sim.eval.seed_means import between_seeds, pool_seed_differences, seed_summary

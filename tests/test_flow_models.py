@@ -11,11 +11,11 @@ import pytest
 import torch
 import torchvision
 
-from faf_sim.agents.config import FlowConfig, from_dict, method_name, preset, with_method
-from faf_sim.agents.dit import KVCache
-from faf_sim.agents.encoders import load_resnet_state_dict, resnet18_gn
-from faf_sim.agents.faf import stabilized_target, teacher_forcing_mask
-from faf_sim.agents.models import build_model
+from faf_sim.agents.common.dit import KVCache
+from faf_sim.agents.common.encoders import load_resnet_state_dict, resnet18_gn
+from faf_sim.agents.flow.config import FlowConfig, from_dict, method_name, preset, with_method
+from faf_sim.agents.flow.faf import stabilized_target, teacher_forcing_mask
+from faf_sim.agents.flow.models import build_model
 
 torch.set_num_threads(1)
 H, N, S = 8, 100, 32
@@ -278,7 +278,7 @@ def test_diffusion_with_query_fourier_bands_keeps_step0_and_the_set():
 
 
 def test_fourier_features_of_the_query():
-    from faf_sim.agents.diffusion import fourier_features
+    from faf_sim.agents.flow.diffusion import fourier_features
 
     q = torch.tensor([[0.0, 0.5]])  # (1, 2)
     f = fourier_features(q, 3)  # sin of (u, v) x bands, then cos

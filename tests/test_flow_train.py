@@ -14,20 +14,22 @@ import pytest
 import torch
 from run_helpers import copy_run_with
 
-from faf_sim.agents.checkpoint import CHECKPOINT_NAME, load_run
-from faf_sim.agents.config import preset, with_method
-from faf_sim.agents.evaluate import predict, run_summary, score
-from faf_sim.agents.flow_dataset import (
+from faf_sim.agents.common.checkpoint import CHECKPOINT_NAME
+from faf_sim.agents.common.data_record import read_record
+from faf_sim.agents.common.train import EMA, lr_factor
+from faf_sim.agents.flow.config import preset, with_method
+from faf_sim.agents.flow.dataset import (
     FlowDataset,
     frame_indices,
     load_demos,
     to_normalized,
     to_pixels,
 )
-from faf_sim.agents.models import build_model
-from faf_sim.agents.synthetic_data import write_task_file
-from faf_sim.agents.train import EMA, lr_factor, train
-from faf_sim.agents.train_data import demos_digest, read_record
+from faf_sim.agents.flow.evaluate import predict, run_summary, score
+from faf_sim.agents.flow.models import build_model, load_run
+from faf_sim.agents.flow.synthetic_data import write_task_file
+from faf_sim.agents.flow.train_data import demos_digest
+from faf_sim.agents.flow.training import train_flow as train
 from faf_sim.cli import main
 from faf_sim.eval.flow_metrics import static_flow
 
@@ -260,7 +262,7 @@ def test_snapshot_between_log_and_checkpoint_steps_keeps_the_runs_log_and_saves(
     """A snapshot at a step that is neither a log nor a checkpoint step: the run's loss.csv is
     that of a run without snapshots, the run's checkpoint is written only at its own steps, and
     the snapshot's log ends with a row for the steps since the last logged one."""
-    import faf_sim.agents.train as train_module
+    import faf_sim.agents.common.train as train_module
 
     cfg = _cfg("faf", steps=4)
     cfg = replace(cfg, train=replace(cfg.train, log_every=2, ckpt_every=2))

@@ -24,8 +24,8 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     import torch
 
-    from faf_sim.agents.config import preset
-    from faf_sim.agents.evaluate import benchmark
+    from faf_sim.agents.flow.config import preset
+    from faf_sim.agents.flow.evaluate import benchmark
 
     if args.threads:
         torch.set_num_threads(args.threads)

@@ -74,8 +74,8 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     import torch
 
-    from faf_sim.agents.evaluate import evaluate_runs
-    from faf_sim.agents.synthetic_data import resolve_data_dir
+    from faf_sim.agents.flow.evaluate import evaluate_runs
+    from faf_sim.agents.flow.synthetic_data import resolve_data_dir
     from faf_sim.eval.flow_report import report_markdown
     from faf_sim.eval.speed_quality_plot import save_speed_quality
 

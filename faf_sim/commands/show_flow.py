@@ -27,12 +27,12 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
     import torch
 
-    from faf_sim.agents.checkpoint import load_run
-    from faf_sim.agents.config import FlowGenConfig, check_comparable, method_name
-    from faf_sim.agents.evaluate import batches
-    from faf_sim.agents.flow_dataset import load_demos, task_files, to_pixels
-    from faf_sim.agents.synthetic_data import resolve_data_dir
-    from faf_sim.agents.visualize import figure
+    from faf_sim.agents.flow.config import FlowGenConfig, check_comparable, method_name
+    from faf_sim.agents.flow.dataset import load_demos, task_files, to_pixels
+    from faf_sim.agents.flow.evaluate import batches
+    from faf_sim.agents.flow.models import load_run
+    from faf_sim.agents.flow.synthetic_data import resolve_data_dir
+    from faf_sim.agents.flow.visualize import figure
     from faf_sim.eval.png import write_rgb_png
 
     data_dir = resolve_data_dir(args.data)

@@ -53,7 +53,7 @@ def register(subparsers) -> None:
 def build_config(args: argparse.Namespace):
     from dataclasses import replace
 
-    from faf_sim.agents.config import preset, with_method
+    from faf_sim.agents.flow.config import preset, with_method
 
     cfg = with_method(
         preset(args.preset),
@@ -91,14 +91,14 @@ def _step_list(text: str) -> tuple[int, ...]:
 def run(args: argparse.Namespace) -> int:
     import torch
 
-    from faf_sim.agents.synthetic_data import resolve_data_dir
-    from faf_sim.agents.train import train
+    from faf_sim.agents.flow.synthetic_data import resolve_data_dir
+    from faf_sim.agents.flow.training import train_flow
 
     if args.threads:
         torch.set_num_threads(args.threads)
     cfg = build_config(args)
     data_dir = resolve_data_dir(args.data)
-    summary = train(
+    summary = train_flow(
         cfg,
         data_dir,
         args.out,

@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from operator import attrgetter
 from pathlib import Path
+
+from ..common.train_config import TrainConfig, build_dataclass
 
 METHODS = ("faf", "fm", "diffusion")
 DEFAULT_ZERO_SHOT_TASKS = ("StackCup", "CloseLaptop", "WaterPlant")
@@ -58,31 +60,6 @@ class FlowConfig:
 
 
 @dataclass(frozen=True)
-class TrainConfig:
-    """Optimisation (paper Table 5 in the `paper` preset)."""
-
-    # optimizer steps. cpu preset at batch 32 on this 2-core host: faf, fm and the ablations
-    # 1800 steps in 38-45 min as two 1-thread jobs sharing the cores; diffusion (its trunk sees
-    # N tokens, not H) in 35 min alone with 2 threads. At 600 steps every method was
-    # undertrained (fm 112.9 px EE ADE in-domain against 45.2 at 1800; results/README.md).
-    steps: int = 1800
-    batch_size: int = 32  # global batch (split across DDP ranks)
-    lr: float = 3e-4  # peak learning rate of AdamW
-    weight_decay: float = 0.01
-    warmup_steps: int = 180  # linear warmup (10% of the steps, as 9k of the paper's 100k), then
-    # cosine decay to 0
-    ema_decay: float = 0.999  # EMA of the weights (ramped up as min(decay, (1+s)/(10+s)))
-    grad_clip: float = 1.0  # max global gradient norm; 0 disables
-    # random translation of I, G and the flow together, up to this many model pixels
-    # (agents/augment.py); 0 = none
-    shift_px: int = 0
-    seed: int = 0
-    num_workers: int = 0  # DataLoader workers
-    log_every: int = 10  # rows of loss.csv [steps]
-    ckpt_every: int = 200  # checkpoint period [steps]
-
-
-@dataclass(frozen=True)
 class DataConfig:
     """Splits and evaluation."""
 
@@ -108,26 +85,9 @@ class FlowGenConfig:
         Path(path).write_text(json.dumps(self.to_dict(), indent=2, sort_keys=True) + "\n")
 
 
-def _build(cls, values: dict):
-    known = {f.name: f for f in fields(cls)}
-    unknown = set(values) - set(known)
-    if unknown:
-        raise ValueError(f"unknown {cls.__name__} fields {sorted(unknown)}")
-    defaults = cls()
-    kwargs = {}
-    for name, value in values.items():
-        default = getattr(defaults, name)
-        if dataclasses.is_dataclass(default):
-            value = _build(type(default), value)
-        elif isinstance(default, tuple):
-            value = tuple(value)
-        kwargs[name] = value
-    return cls(**kwargs)
-
-
 def from_dict(values: dict) -> FlowGenConfig:
     """Inverse of `FlowGenConfig.to_dict` (e.g. a run's `config.json`)."""
-    return _build(FlowGenConfig, values)
+    return build_dataclass(FlowGenConfig, values)
 
 
 def load_config(path: str | Path) -> FlowGenConfig:

@@ -33,8 +33,8 @@ import torch
 
 from faf_sim.eval.flow_metrics import ade
 
+from .dataset import FlowDemos
 from .evaluate import batches
-from .flow_dataset import FlowDemos
 
 DEFAULT_DELTAS_PX = (2.0, 6.0, 20.0, 60.0)
 DEFAULT_KICKS_PX = (6.0, 20.0, 60.0)

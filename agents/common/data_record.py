@@ -1,45 +1,32 @@
 """Which data a run was trained on: `train_data.json` in the run directory.
 
 A run's `config.json` says how it was trained, not on what: two runs of one config on
-different demo sets would otherwise look like the same run to a results table (and to
-`eval-flow`'s training-seed groups). The record names the data directory and, per task, the
-number of training samples and their episode seeds, with a SHA-256 of everything the model
-is fed (the tasks, seeds and arrays of the training split at the model's image size), so that
-a resume with other `--data` is refused instead of silently mixing two datasets.
+different demo sets would otherwise look like the same run to a results table. The record
+names the data directory and, per task, the number of training samples and their episode
+seeds, with a SHA-256 of everything the model is fed (each side computes its own digest:
+agents/flow/train_data.py, agents/policy/dataset.py), so that a resume with other `--data` is
+refused instead of silently mixing two datasets.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 from pathlib import Path
-
-import numpy as np
-
-from .flow_dataset import FlowDemos
 
 TRAIN_DATA_NAME = "train_data.json"
 
 
-def demos_digest(demos: FlowDemos) -> str:
-    """SHA-256 (hex) of a split's tasks, seeds and arrays: equal iff the samples are equal."""
-    h = hashlib.sha256()
-    h.update("\n".join(f"{t}:{s}" for t, s in zip(demos.task, demos.seed.tolist())).encode())
-    for arr in (demos.image, demos.goal, demos.tracks_px, demos.visible, demos.point_is_ee):
-        h.update(np.ascontiguousarray(arr).tobytes())
-    return h.hexdigest()
-
-
-def data_record(data_dir: str | Path, demos: FlowDemos) -> dict:
-    """The training-data record of `demos` (the training split loaded from `data_dir`)."""
-    tasks: dict = {}
-    for task, seed in zip(demos.task, demos.seed.tolist()):
-        tasks.setdefault(task, []).append(seed)
+def make_record(data_dir: str | Path, tasks: list[str], seeds: list[int], digest: str) -> dict:
+    """The record of a training split whose samples came from episodes (`tasks[i]`,
+    `seeds[i]`) and whose model inputs hash to `digest`."""
+    per_task: dict = {}
+    for task, seed in zip(tasks, seeds):
+        per_task.setdefault(task, []).append(int(seed))
     return {
         "data_dir": str(Path(data_dir).resolve()),
-        "samples": len(demos),
-        "tasks": {task: {"samples": len(s), "seeds": sorted(s)} for task, s in tasks.items()},
-        "sha256": demos_digest(demos),
+        "samples": len(tasks),
+        "tasks": {task: {"samples": len(s), "seeds": sorted(s)} for task, s in per_task.items()},
+        "sha256": digest,
     }
 
 

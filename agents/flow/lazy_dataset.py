@@ -19,7 +19,7 @@ import torch.nn.functional as F
 
 from faf_sim.data.reader import DemoReader
 
-from .flow_dataset import to_normalized
+from .dataset import to_normalized
 
 
 def _files(data: str | Path | list) -> list[Path]:

@@ -1,4 +1,5 @@
-"""One training loop for every flow-generation method (the model supplies `loss(batch)`).
+"""One training loop for every model, flow generation and policies (the model supplies
+`loss(batch)`, the caller the dataset, its training-data record and any augmentation).
 
 AdamW, linear warmup then cosine decay to 0, EMA of the weights, gradient clipping, a tqdm
 progress bar, `loss.csv`, periodic atomic checkpoints with the resolved config, and exact
@@ -16,6 +17,7 @@ import json
 import math
 import os
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import torch
@@ -24,7 +26,6 @@ from torch.nn.parallel import DistributedDataParallel
 from torch.utils.data import DataLoader, DistributedSampler
 from tqdm import tqdm
 
-from .augment import random_shift, shift_seed
 from .checkpoint import (
     CONFIG_NAME,
     LOSS_LOG_NAME,
@@ -32,10 +33,8 @@ from .checkpoint import (
     save_checkpoint,
     save_snapshot,
 )
-from .config import FlowGenConfig, from_dict
-from .flow_dataset import FlowDataset, collate, load_demos
-from .models import build_model
-from .train_data import TRAIN_DATA_NAME, check_same_data, data_record, write_record
+from .data_record import TRAIN_DATA_NAME, check_same_data, write_record
+from .train_config import build_dataclass
 
 LOG_FIELDS = ("step", "loss", "lr", "samples_per_s", "elapsed_s")
 
@@ -85,9 +84,13 @@ def _read_log(path: Path, upto_step: int) -> list[dict]:
 
 
 def train(
-    cfg: FlowGenConfig,
-    data_dir: str | Path,
+    cfg,
+    dataset: torch.utils.data.Dataset,
+    build_model: Callable[[], torch.nn.Module],
     out_dir: str | Path,
+    record: dict,
+    collate: Callable[[list], dict] | None = None,
+    augment: Callable[[dict, int, int], dict] | None = None,
     device: str | None = None,
     stop_after: int | None = None,
     progress: bool = True,
@@ -95,6 +98,13 @@ def train(
 ) -> dict:
     """Train (or resume) the run in `out_dir`; returns `{"step", "loss"}` at the end.
 
+    cfg: the run's config, a frozen dataclass with `train` (a TrainConfig), `to_dict()` and
+        `to_json(path)`; a resume with another config is refused.
+    dataset: the training samples (dicts of tensors); `collate` stacks them into a batch.
+    build_model: makes the model (called once the seed is set, so the init is seeded).
+    record: the training-data record (agents/common/data_record.py); a resume with other data
+        is refused.
+    augment: `augment(batch, step, rank) -> batch`, applied on the device to every batch.
     `stop_after` ends the loop early at that step (after checkpointing), e.g. to test resume.
     `snapshot_steps`: steps (1..steps−1) at which the run is also kept as it is then, in
     `out_dir/snapshots/` (`checkpoint.save_snapshot`); they change neither the training nor
@@ -116,19 +126,14 @@ def train(
 
     resumed = load_checkpoint(out)
     if resumed is not None:
-        saved = from_dict(resumed["config"])
+        saved = build_dataclass(type(cfg), resumed["config"])
         if saved != cfg:
             raise ValueError(f"{out} holds a run with another config; use a new --out directory")
     if rank == 0:
         out.mkdir(parents=True, exist_ok=True)
         cfg.to_json(out / CONFIG_NAME)
 
-    demos = load_demos(
-        data_dir, "train", cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks
-    )
-    record = data_record(data_dir, demos)
     check_same_data(out, record)
-    dataset = FlowDataset(demos)
     per_rank = tc.batch_size // world
     sampler = DistributedSampler(dataset, num_replicas=world, rank=rank, seed=tc.seed)
     loader = DataLoader(
@@ -142,7 +147,7 @@ def train(
     steps_per_epoch = len(loader)
 
     torch.manual_seed(tc.seed + rank)
-    model = build_model(cfg).to(device)
+    model = build_model().to(device)
     ema = EMA(model, tc.ema_decay)
     fused = torch.device(device).type in ("cpu", "cuda")  # one kernel for all tensors: ~7x faster
     opt = torch.optim.AdamW(
@@ -212,9 +217,8 @@ def train(
             if i < skip:
                 continue  # resume mid-epoch where the checkpoint left off
             batch = {key: val.to(device, non_blocking=True) for key, val in batch.items()}
-            if tc.shift_px:
-                offsets_rng = torch.Generator().manual_seed(shift_seed(tc.seed, step, rank))
-                batch = random_shift(batch, tc.shift_px, offsets_rng)
+            if augment is not None:
+                batch = augment(batch, step, rank)
             loss = net(batch)
             opt.zero_grad(set_to_none=True)
             loss.backward()

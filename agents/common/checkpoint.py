@@ -1,8 +1,9 @@
-"""Run directories: resolved config, checkpoint and loss log.
+"""Run directories of every trained model: resolved config, checkpoint and loss log.
 
-`RUN/config.json` (the resolved `FlowGenConfig`), `RUN/checkpoint.pt` (model, EMA, optimizer,
-scheduler, step, RNG state; written atomically), `RUN/loss.csv`; with `train-flow
---snapshot-steps`, `RUN/snapshots/<run>_step<S>/`: the run as it was at step S.
+`RUN/config.json` (the resolved config: a flow `FlowGenConfig` or a `PolicyConfig`),
+`RUN/checkpoint.pt` (model, EMA, optimizer, scheduler, step, RNG state; written atomically),
+`RUN/loss.csv`; with `--snapshot-steps`, `RUN/snapshots/<run>_step<S>/`: the run as it was at
+step S, a run directory of its own.
 """
 
 from __future__ import annotations
@@ -12,10 +13,6 @@ import shutil
 from pathlib import Path
 
 import torch
-
-from .base import FlowModel
-from .config import FlowGenConfig, load_config
-from .models import build_model
 
 CONFIG_NAME = "config.json"
 CHECKPOINT_NAME = "checkpoint.pt"
@@ -35,7 +32,7 @@ def save_checkpoint(run_dir: str | Path, state: dict) -> Path:
 def save_snapshot(run_dir: str | Path, state: dict, copy_files: tuple[str, ...]) -> Path:
     """Keep the run as it is now, at `state["step"]` = S, as a run directory of its own:
     `RUN/snapshots/<run>_step<S>/` with this checkpoint and copies of `copy_files` (the config,
-    the loss log up to S, the training-data record). eval-flow scores it like any run (the
+    the loss log up to S, the training-data record). eval-flow and eval score it like any run (the
     name says which run and step), so one training run gives a learning curve; its learning
     rate is wherever the schedule had it at S, not decayed."""
     run_dir = Path(run_dir)
@@ -52,15 +49,3 @@ def load_checkpoint(run_dir: str | Path, map_location="cpu") -> dict | None:
     if not path.exists():
         return None
     return torch.load(path, map_location=map_location, weights_only=False)
-
-
-def load_run(run_dir: str | Path, device="cpu", use_ema: bool = True):
-    """The trained model of a run (EMA weights by default), in eval mode, and its config."""
-    run_dir = Path(run_dir)
-    cfg: FlowGenConfig = load_config(run_dir / CONFIG_NAME)
-    state = load_checkpoint(run_dir)
-    if state is None:
-        raise FileNotFoundError(f"{run_dir} has no {CHECKPOINT_NAME}")
-    model: FlowModel = build_model(cfg)
-    model.load_state_dict(state["ema" if use_ema else "model"])
-    return model.to(device).eval(), cfg

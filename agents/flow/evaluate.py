@@ -31,10 +31,10 @@ from faf_sim.eval.flow_metrics import (
 from faf_sim.eval.provenance import git_commit
 from faf_sim.eval.seed_means import seed_summary
 
-from . import train_data
-from .checkpoint import CONFIG_NAME, LOSS_LOG_NAME, load_run
+from ..common import data_record
+from ..common.checkpoint import CONFIG_NAME, LOSS_LOG_NAME
 from .config import FlowGenConfig, check_comparable, load_config, method_name, with_method
-from .flow_dataset import (
+from .dataset import (
     FlowDataset,
     FlowDemos,
     check_disjoint_seeds,
@@ -42,7 +42,7 @@ from .flow_dataset import (
     load_demos,
     to_pixels,
 )
-from .models import build_model
+from .models import build_model, load_run
 
 FM_CURVE_STEPS = (1, 2, 5, 10, 20, 50, 100, 200)
 DIFFUSION_CURVE_STEPS = (10, 25, 50, 100, 250)
@@ -187,7 +187,7 @@ def paired_differences(per_sample: dict, reference: str, resamples: int, seed: i
 def seed_groups(configs: dict, data: dict | None = None) -> dict:
     """`{group: [name, ...]}`: the runs whose configs differ only in the training seed, in
     the order given; a group is named after its first run. `configs`: `{name: FlowGenConfig}`;
-    `data`: `{name: digest of its training data}` (`agents/train_data`; missing or None =
+    `data`: `{name: digest of its training data}` (`agents/common/data_record.py`; missing or None =
     unknown), runs on different known data are never one group. A run whose seed its group
     already has is not a replicate (another run of the same seed): it starts a group."""
     data = data or {}
@@ -349,14 +349,14 @@ def evaluate_runs(
 
 def run_summary(run_dir, cfg: FlowGenConfig) -> dict:
     """What a results table should say of a run: preset, steps, batch, last loss, train time,
-    and its training data (`agents/train_data`; None for runs from before the record)."""
+    and its training data (`agents/common/data_record.py`; None for runs from before the record)."""
     out = {
         "preset": cfg.preset,
         "steps": cfg.train.steps,
         "batch_size": cfg.train.batch_size,
         "seed": cfg.train.seed,  # pairs runs of one seed across JSONs (seed_means)
     }
-    out["data"] = train_data.summary(train_data.read_record(run_dir))
+    out["data"] = data_record.summary(data_record.read_record(run_dir))
     log = Path(run_dir) / LOSS_LOG_NAME
     if log.exists():
         with log.open() as f:

@@ -11,9 +11,9 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from ..common.dit import DiT, TimestepEmbedder
+from ..common.encoders import ImageGoalEncoder
 from .config import FlowGenConfig
-from .dit import DiT, TimestepEmbedder
-from .encoders import ImageGoalEncoder
 
 
 class FlowModel(nn.Module):

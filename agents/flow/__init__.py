@@ -1,0 +1,1 @@
+"""The Flow Generation module: Flow as Flow and its baselines, data, training, evaluation."""

@@ -1,0 +1,58 @@
+"""Training a flow-generation run: its demos, data record and augmentation, through the one
+training loop of agents/common/train.py."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+
+from ..common.train import train
+from .augment import random_shift, shift_seed
+from .config import FlowGenConfig
+from .dataset import FlowDataset, collate, load_demos
+from .models import build_model
+from .train_data import data_record
+
+
+def shift_augment(cfg: FlowGenConfig):
+    """The random shift of I, G and the flow (agents/flow/augment.py), seeded by the step;
+    None when `cfg.train.shift_px` is 0."""
+    tc = cfg.train
+    if not tc.shift_px:
+        return None
+
+    def augment(batch: dict, step: int, rank: int) -> dict:
+        offsets_rng = torch.Generator().manual_seed(shift_seed(tc.seed, step, rank))
+        return random_shift(batch, tc.shift_px, offsets_rng)
+
+    return augment
+
+
+def train_flow(
+    cfg: FlowGenConfig,
+    data_dir: str | Path,
+    out_dir: str | Path,
+    device: str | None = None,
+    stop_after: int | None = None,
+    progress: bool = True,
+    snapshot_steps=(),
+) -> dict:
+    """Train (or resume) the flow run in `out_dir` on the training split of `data_dir`;
+    returns `{"step", "loss"}` at the end (see agents/common/train.train)."""
+    demos = load_demos(
+        data_dir, "train", cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks
+    )
+    return train(
+        cfg,
+        FlowDataset(demos),
+        lambda: build_model(cfg),
+        out_dir,
+        record=data_record(data_dir, demos),
+        collate=collate,
+        augment=shift_augment(cfg),
+        device=device,
+        stop_after=stop_after,
+        progress=progress,
+        snapshot_steps=snapshot_steps,
+    )

@@ -1,0 +1,1 @@
+"""The Action Generation module: flow-, goal- and instruction-conditioned DiT policies."""
