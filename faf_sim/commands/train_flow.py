@@ -3,6 +3,22 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+
+from faf_sim.commands.errors import (
+    UserError,
+    check_device,
+    data_spec,
+    existing_file,
+    non_negative_float,
+    non_negative_int,
+    output_dir,
+    positive_float,
+    positive_int,
+    positive_int_list,
+    read_json,
+    require_demo_dir,
+)
 
 
 def register(subparsers) -> None:
@@ -13,35 +29,59 @@ def register(subparsers) -> None:
         "--out resumes from its checkpoint. Works unchanged under torchrun (DDP).",
     )
     p.add_argument("--method", choices=("faf", "fm", "diffusion"), default="faf")
-    p.add_argument("--k", type=float, default=None, help="feedback gain k (0: ablation)")
-    p.add_argument("--sigma0", type=float, default=None, help="noise std sigma0 (0: ablation)")
+    p.add_argument(
+        "--k", type=non_negative_float, default=None, help="feedback gain k (0: ablation)"
+    )
+    p.add_argument(
+        "--sigma0", type=non_negative_float, default=None, help="noise std sigma0 (0: ablation)"
+    )
     p.add_argument(
         "--query-fourier-bands",
-        type=int,
+        type=non_negative_int,
         default=None,
         help="diffusion: Fourier bands of each token's query point (default 0)",
     )
     p.add_argument(
-        "--data", required=True, help="directory of <Task>.hdf5, or synthetic:R[:D] (generated)"
+        "--data",
+        type=data_spec,
+        required=True,
+        help="directory of <Task>.hdf5, or synthetic:R[:D] (generated)",
     )
     p.add_argument("--preset", choices=("cpu", "paper", "tiny"), default="cpu", help="tiny: tests")
     p.add_argument("--out", required=True, help="run directory (config, checkpoint, loss.csv)")
-    p.add_argument("--steps", type=int, default=None, help="override the preset's steps")
-    p.add_argument("--batch-size", type=int, default=None, help="override the global batch")
-    p.add_argument("--lr", type=float, default=None, help="override the peak learning rate")
-    p.add_argument("--warmup-steps", type=int, default=None)
+    p.add_argument("--steps", type=positive_int, default=None, help="override the preset's steps")
     p.add_argument(
-        "--shift-px", type=int, default=None, help="random-shift augmentation [model px]"
+        "--batch-size", type=positive_int, default=None, help="override the global batch"
     )
-    p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--num-workers", type=int, default=None)
-    p.add_argument("--zero-shot-tasks", default=None, help="comma list of held-out tasks")
-    p.add_argument("--resnet-weights", default=None, help="local ResNet-18 state dict to load")
+    p.add_argument(
+        "--lr", type=positive_float, default=None, help="override the peak learning rate"
+    )
+    p.add_argument("--warmup-steps", type=non_negative_int, default=None)
+    p.add_argument(
+        "--shift-px",
+        type=non_negative_int,
+        default=None,
+        help="random-shift augmentation [model px]",
+    )
+    p.add_argument("--seed", type=non_negative_int, default=None)
+    p.add_argument("--num-workers", type=non_negative_int, default=None)
+    p.add_argument(
+        "--zero-shot-tasks",
+        type=held_out_tasks,
+        default=None,
+        help='comma list of held-out tasks ("": none)',
+    )
+    p.add_argument(
+        "--resnet-weights",
+        type=existing_file,
+        default=None,
+        help="local ResNet-18 state dict to load",
+    )
     p.add_argument("--device", default=None, help="default: cuda if available, else cpu")
-    p.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    p.add_argument("--threads", type=positive_int, default=None, help="torch CPU threads")
     p.add_argument(
         "--snapshot-steps",
-        type=_step_list,
+        type=positive_int_list,
         default=(),
         help="comma list of steps at which to keep the run as it is then, in OUT/snapshots/ "
         "(a learning curve from one run: eval-flow scores each like a run)",
@@ -74,18 +114,82 @@ def build_config(args: argparse.Namespace):
     train = replace(cfg.train, **{k: v for k, v in train_overrides.items() if v is not None})
     cfg = replace(cfg, train=train)
     if args.zero_shot_tasks is not None:
-        tasks = tuple(t.strip() for t in args.zero_shot_tasks.split(",") if t.strip())
-        cfg = replace(cfg, data=replace(cfg.data, zero_shot_tasks=tasks))
+        cfg = replace(cfg, data=replace(cfg.data, zero_shot_tasks=tuple(args.zero_shot_tasks)))
     if args.resnet_weights:
-        cfg = replace(cfg, model=replace(cfg.model, resnet_weights=args.resnet_weights))
+        cfg = replace(cfg, model=replace(cfg.model, resnet_weights=str(args.resnet_weights)))
     return cfg
 
 
-def _step_list(text: str) -> tuple[int, ...]:
+def held_out_tasks(text: str) -> tuple[str, ...]:
+    """The registered tasks of "Name,Name" ("" holds out none)."""
+    from faf_sim.registry import resolve_task_names
+
+    if not text.strip():
+        return ()
+    if text.strip() == "all":
+        raise argparse.ArgumentTypeError("holding out all tasks leaves none to train on")
     try:
-        return tuple(int(s) for s in text.split(",") if s.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a comma list of steps: {text!r}") from None
+        return tuple(resolve_task_names(text))
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def check_inputs(args: argparse.Namespace, cfg, data_dir: Path) -> None:
+    """UserError, before anything is written, for --snapshot-steps outside the run, --data
+    that is no demo directory or leaves nothing to train on, and an --out that holds
+    something else than this run (other files, or a run of another config)."""
+    steps = cfg.train.steps
+    outside = [s for s in args.snapshot_steps if s >= steps]
+    if outside:
+        raise UserError(
+            f"--snapshot-steps {','.join(map(str, outside))}: not in 1..{steps - 1} (step "
+            f"{steps}, the last, is the run itself)"
+        )
+    files = require_demo_dir(data_dir, "--data")
+    held_out = set(cfg.data.zero_shot_tasks)
+    if all(f.stem in held_out for f in files):
+        raise UserError(
+            f"--data {data_dir}: every task there ({', '.join(f.stem for f in files)}) is held "
+            "out (--zero-shot-tasks), so none is left to train on"
+        )
+    check_out_dir(Path(args.out), cfg)
+
+
+def check_out_dir(out: Path, cfg) -> None:
+    """UserError unless `out` is new, empty, or a run of `cfg` (which train-flow resumes)."""
+    from faf_sim.agents.flow.config import from_dict
+
+    output_dir(out)
+    if not out.exists() or not any(out.iterdir()):
+        return
+    config = out / "config.json"
+    if not config.exists():
+        raise UserError(
+            f"--out {out}: holds other files and no run (config.json); train into a new or "
+            "empty directory"
+        )
+    try:
+        saved = from_dict(read_json(config, "--out"))
+    except (ValueError, TypeError) as err:
+        raise UserError(f"--out {config}: is not the config of a flow run ({err})") from None
+    differ = _differences(saved.to_dict(), cfg.to_dict())
+    if differ and (out / "checkpoint.pt").exists():
+        raise UserError(
+            f"--out {out}: holds a run of another config ({'; '.join(differ)}); resume it with "
+            "its own arguments, or train into a new --out directory"
+        )
+
+
+def _differences(saved: dict, new: dict, prefix: str = "") -> list[str]:
+    """The dotted settings where two config dicts differ: "train.steps 4 (run: 2)"."""
+    out = []
+    for key in sorted(set(saved) | set(new)):
+        a, b = saved.get(key), new.get(key)
+        if isinstance(a, dict) and isinstance(b, dict):
+            out += _differences(a, b, f"{prefix}{key}.")
+        elif a != b:
+            out.append(f"{prefix}{key} {b!r} (the run's: {a!r})")
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -94,10 +198,13 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.agents.flow.synthetic_data import resolve_data_dir
     from faf_sim.agents.flow.training import train_flow
 
-    if args.threads:
-        torch.set_num_threads(args.threads)
+    if args.device is not None:
+        check_device(args.device)
     cfg = build_config(args)
     data_dir = resolve_data_dir(args.data)
+    check_inputs(args, cfg, data_dir)
+    if args.threads:
+        torch.set_num_threads(args.threads)
     summary = train_flow(
         cfg,
         data_dir,
