@@ -25,6 +25,17 @@ import shlex
 import sys
 from pathlib import Path
 
+from faf_sim.commands.errors import (
+    UserError,
+    check_device,
+    data_spec,
+    non_negative_int,
+    output_file,
+    positive_int,
+    require_demo_dir,
+    require_run_dir,
+)
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -35,15 +46,18 @@ def register(subparsers) -> None:
         "prediction, inference ms at batch 1, and ADE against model calls for FM/diffusion.",
     )
     p.add_argument("--runs", required=True, help="comma list of run directories")
-    p.add_argument("--data", required=True, help="directory of <Task>.hdf5, or synthetic:R[:D]")
+    p.add_argument(
+        "--data", type=data_spec, required=True, help="directory of <Task>.hdf5, or synthetic:R[:D]"
+    )
     p.add_argument("--json", required=True, help="output JSON path")
     p.add_argument("--markdown", default=None, help="Markdown table (default: JSON path .md)")
     p.add_argument("--device", default="cpu")
-    p.add_argument("--batch-size", type=int, default=32)
-    p.add_argument("--timing-repeats", type=int, default=20)
+    p.add_argument("--batch-size", type=positive_int, default=32)
+    p.add_argument("--timing-repeats", type=positive_int, default=20)
     held_out = p.add_mutually_exclusive_group()
     held_out.add_argument(
         "--test-data",
+        type=data_spec,
         default=None,
         help="score this separately collected test set (e.g. collect --seed-start 1000): every "
         "demo of a training task is in-domain, of a held-out task zero-shot; its seeds must "
@@ -55,49 +69,71 @@ def register(subparsers) -> None:
         help="score --data's validation demos (mask/valid) as in-domain and its held-out "
         "tasks as zero-shot: for choosing hyperparameters without the test set",
     )
-    p.add_argument("--max-demos", type=int, default=None, help="cap samples per split")
+    p.add_argument("--max-demos", type=positive_int, default=None, help="cap samples per split")
     p.add_argument(
         "--curve-samples",
-        type=int,
+        type=positive_int,
         default=60,
         help="in-domain samples (every k-th, all tasks kept) for the speed-quality curve",
     )
     p.add_argument(
-        "--resamples", type=int, default=10_000, help="bootstrap resamples of the paired ADEs"
+        "--resamples",
+        type=positive_int,
+        default=10_000,
+        help="bootstrap resamples of the paired ADEs",
     )
     p.add_argument("--no-curve", action="store_true", help="skip the speed-quality curve")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    p.add_argument("--seed", type=non_negative_int, default=0)
+    p.add_argument("--threads", type=positive_int, default=None, help="torch CPU threads")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     import torch
 
+    from faf_sim.agents.flow.config import load_config
     from faf_sim.agents.flow.evaluate import evaluate_runs
     from faf_sim.agents.flow.synthetic_data import resolve_data_dir
     from faf_sim.eval.flow_report import report_markdown
     from faf_sim.eval.speed_quality_plot import save_speed_quality
 
+    runs = [r.strip() for r in args.runs.split(",") if r.strip()]
+    if not runs:
+        raise UserError(
+            f"--runs {args.runs!r} names no run directory; e.g. --runs runs/faf,runs/fm"
+        )
+    for run in runs:
+        require_run_dir(run)
+    check_device(args.device)
+    out = output_file(args.json, "--json")
+    output_file(args.markdown or out.with_suffix(".md"), "--markdown")
+    data_dir = resolve_data_dir(args.data)
+    require_demo_dir(data_dir, "--data", need_mask=True)
+    test_dir = resolve_data_dir(args.test_data) if args.test_data else None
+    if test_dir is not None:
+        require_demo_dir(test_dir, "--test-data", need_mask=False)
+    held_out = {load_config(Path(run) / "config.json").data.zero_shot_tasks for run in runs}
+    if len(held_out) == 1:  # else evaluate_runs refuses the runs, naming the setting
+        scored, option = (test_dir, "--test-data") if test_dir else (data_dir, "--data")
+        for split in ("valid" if args.validation else "in_domain", "zero_shot"):
+            check_split_samples(scored, split, next(iter(held_out)), option, bool(test_dir))
     if args.threads:
         torch.set_num_threads(args.threads)
-    runs = [r.strip() for r in args.runs.split(",") if r.strip()]
     results = evaluate_runs(
         runs,
-        resolve_data_dir(args.data),
+        data_dir,
         device=args.device,
         batch_size=args.batch_size,
         timing_repeats=args.timing_repeats,
         curve=not args.no_curve,
         max_demos=args.max_demos,
         seed=args.seed,
-        test_dir=resolve_data_dir(args.test_data) if args.test_data else None,
+        test_dir=test_dir,
         curve_max_samples=args.curve_samples,
         resamples=args.resamples,
         validation=args.validation,
     )
     results["meta"]["command"] = "faf-sim " + shlex.join(sys.argv[1:])
-    out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(results, indent=2) + "\n")
     markdown = report_markdown(results)
@@ -108,3 +144,28 @@ def run(args: argparse.Namespace) -> int:
         save_speed_quality(results, picture)
         print(f"wrote {picture}")
     return 0
+
+
+def check_split_samples(data_dir, split: str, zero_shot_tasks, option: str, test_set=False):
+    """UserError if `split` (train, valid, in_domain, zero_shot) of `data_dir` holds no sample
+    for runs that hold out `zero_shot_tasks`; `test_set`: `data_dir` holds test demos only."""
+    import h5py
+
+    from faf_sim.agents.flow.dataset import split_demo_names, task_files
+
+    for task, path in task_files(data_dir).items():
+        with h5py.File(path, "r") as f:
+            if split_demo_names(f, split, task in zero_shot_tasks, test_set):
+                return
+    held = ", ".join(zero_shot_tasks) or "none"
+    why = {
+        "zero_shot": f"none of its tasks is held out by the runs ({held})",
+        "train": f"all its tasks are held out by the runs ({held})",
+        "in_domain": (
+            f"none of its tasks is a training task of the runs (they hold out {held})"
+            if test_set
+            else "its training tasks have no held-out demos (mask/test)"
+        ),
+        "valid": "its training tasks have no validation demos (mask/valid)",
+    }[split]
+    raise UserError(f"{option} {data_dir}: has no {split} samples: {why}")

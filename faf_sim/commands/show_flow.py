@@ -3,7 +3,16 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
+
+from faf_sim.commands.errors import (
+    UserError,
+    data_spec,
+    non_negative_int,
+    output_file,
+    positive_int,
+    require_demo_dir,
+    require_run_dir,
+)
 
 
 def register(subparsers) -> None:
@@ -14,11 +23,13 @@ def register(subparsers) -> None:
         "plus Flow as Flow's intermediate steps (the paper's Fig. 3 layout).",
     )
     p.add_argument("--runs", default="", help="comma list of run directories (may be empty)")
-    p.add_argument("--data", required=True, help="directory of <Task>.hdf5, or synthetic:R[:D]")
+    p.add_argument(
+        "--data", type=data_spec, required=True, help="directory of <Task>.hdf5, or synthetic:R[:D]"
+    )
     p.add_argument("--out", required=True, help="output PNG path")
     p.add_argument("--split", choices=("in_domain", "zero_shot", "train"), default="in_domain")
-    p.add_argument("--index", type=int, default=0, help="sample index in the split")
-    p.add_argument("--scale", type=int, default=4, help="upscaling of the data image")
+    p.add_argument("--index", type=non_negative_int, default=0, help="sample index in the split")
+    p.add_argument("--scale", type=positive_int, default=4, help="upscaling of the data image")
     p.set_defaults(func=run)
 
 
@@ -33,10 +44,15 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.agents.flow.models import load_run
     from faf_sim.agents.flow.synthetic_data import resolve_data_dir
     from faf_sim.agents.flow.visualize import figure
+    from faf_sim.commands.eval_flow import check_split_samples
     from faf_sim.eval.png import write_rgb_png
 
-    data_dir = resolve_data_dir(args.data)
     names = [r.strip() for r in args.runs.split(",") if r.strip()]
+    for name in names:
+        require_run_dir(name)
+    out = output_file(args.out, "--out")
+    data_dir = resolve_data_dir(args.data)
+    require_demo_dir(data_dir, "--data", need_mask=args.split != "zero_shot")
     runs = [load_run(r) for r in names]
     # one sample, one input batch for every run: same split, same horizon, same image size
     check_comparable(
@@ -44,11 +60,15 @@ def run(args: argparse.Namespace) -> int:
         ("flow.horizon", "data.zero_shot_tasks", "model.image_size"),
     )
     cfg = runs[0][1] if runs else FlowGenConfig()
+    check_split_samples(data_dir, args.split, cfg.data.zero_shot_tasks, "--data")
     demos = load_demos(
         data_dir, args.split, cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks
     )
-    if not 0 <= args.index < len(demos):
-        raise SystemExit(f"--index {args.index} is outside the split's {len(demos)} samples")
+    if args.index >= len(demos):
+        raise UserError(
+            f"--index {args.index}: the {args.split} split of {data_dir} has {len(demos)} "
+            f"samples (0..{len(demos) - 1})"
+        )
     i = args.index
     with h5py.File(task_files(data_dir)[demos.task[i]], "r") as f:
         g = f["data"][demos.demo[i]]
@@ -65,7 +85,6 @@ def run(args: argparse.Namespace) -> int:
     picture = figure(
         image, goal, demos.tracks_px[i], flows, faf_steps, args.scale, demos.point_is_ee[i]
     )
-    out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_rgb_png(np.ascontiguousarray(picture), out)
     print(f"wrote {out} ({demos.task[i]}/{demos.demo[i]}, {len(flows)} methods)")
