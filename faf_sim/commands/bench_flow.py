@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from faf_sim.commands.errors import check_device, non_negative_int, positive_int
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -15,9 +17,9 @@ def register(subparsers) -> None:
     )
     p.add_argument("--preset", choices=("cpu", "paper", "tiny"), default="cpu", help="tiny: tests")
     p.add_argument("--device", default="cpu")
-    p.add_argument("--repeats", type=int, default=20)
-    p.add_argument("--warmup", type=int, default=3)
-    p.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    p.add_argument("--repeats", type=positive_int, default=20)
+    p.add_argument("--warmup", type=non_negative_int, default=3)
+    p.add_argument("--threads", type=positive_int, default=None, help="torch CPU threads")
     p.set_defaults(func=run)
 
 
@@ -27,6 +29,7 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.agents.flow.config import preset
     from faf_sim.agents.flow.evaluate import benchmark
 
+    check_device(args.device)
     if args.threads:
         torch.set_num_threads(args.threads)
     result = benchmark(preset(args.preset), args.device, args.repeats, args.warmup)

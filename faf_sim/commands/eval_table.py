@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
+
+from faf_sim.commands.errors import UserError, output_file, read_json
 
 
 def register(subparsers) -> None:
@@ -28,25 +29,24 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.eval.success_stats import merge_reports
     from faf_sim.eval.tables import success_table
 
+    out = output_file(args.json, "--json")
+    output_file(args.markdown or out.with_suffix(".md"), "--markdown")
     by_policy: dict[str, list[dict]] = {}
     for path in args.reports:
-        try:
-            report = json.loads(Path(path).read_text())
-        except (OSError, json.JSONDecodeError) as err:
-            print(f"faf-sim eval-table: cannot read {path}: {err}", file=sys.stderr)
-            return 2
-        if "policy" not in report or "episodes" not in report:
-            print(f"faf-sim eval-table: {path} is not a `faf-sim eval` report", file=sys.stderr)
-            return 2
+        report = read_json(path)
+        if not isinstance(report, dict) or not {"policy", "tasks", "episodes"} <= set(report):
+            raise UserError(
+                f"{path}: is not a `faf-sim eval` report (no 'policy', 'tasks' and 'episodes'); "
+                "give the --json files of faf-sim eval"
+            )
         report["_path"] = path
         by_policy.setdefault(report["policy"], []).append(report)
     merged = {}
     for policy, reports in by_policy.items():
         try:
             merged[policy] = merge_reports(reports)
-        except ValueError as err:
-            print(f"faf-sim eval-table: {policy}: {err}", file=sys.stderr)
-            return 2
+        except ValueError as err:  # the same episode twice, or reports that cannot be merged
+            raise UserError(f"{policy}: {err}") from None
         merged[policy]["sources"] = [
             {
                 "path": r["_path"],
@@ -56,7 +56,6 @@ def run(args: argparse.Namespace) -> int:
             }
             for r in reports
         ]
-    out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps({"policies": merged}, indent=2) + "\n")
     table = success_table(merged)

@@ -7,8 +7,9 @@ the JSON's, nothing is evaluated.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
+
+from faf_sim.commands.errors import UserError, output_file, read_json
 
 
 def register(subparsers) -> None:
@@ -27,14 +28,13 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.eval.flow_report import report_markdown
 
     path = Path(args.json)
-    try:
-        results = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as err:
-        raise SystemExit(f"flow-report: cannot read {path}: {err}") from None
-    if "methods" not in results:
-        raise SystemExit(f"flow-report: {path} is not an eval-flow JSON (no 'methods')")
+    results = read_json(path)
+    if not isinstance(results, dict) or "methods" not in results:
+        raise UserError(
+            f"{path}: is not an eval-flow JSON (no 'methods'); give the --json of faf-sim eval-flow"
+        )
+    out = output_file(args.markdown or path.with_suffix(".md"), "--markdown")
     markdown = report_markdown(results)
-    out = Path(args.markdown or path.with_suffix(".md"))
     out.write_text(markdown)
     print(markdown)
     return 0
