@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from faf_sim.data.writer import file_mujoco_versions
 from faf_sim.eval.bootstrap import paired_bootstrap
 from faf_sim.eval.flow_metrics import (
     EVAL_SPLITS,
@@ -28,7 +29,7 @@ from faf_sim.eval.flow_metrics import (
     per_sample_scores,
     static_flow,
 )
-from faf_sim.eval.provenance import git_commit
+from faf_sim.eval.provenance import check_one_mujoco, git_commit, software_versions
 from faf_sim.eval.seed_means import seed_summary
 
 from ..common import data_record
@@ -40,6 +41,7 @@ from .dataset import (
     check_disjoint_seeds,
     collate,
     load_demos,
+    task_files,
     to_pixels,
 )
 from .models import build_model, load_run
@@ -229,10 +231,12 @@ def evaluate_runs(
     `data_dir`'s validation seeds as in-domain instead (for model selection; its zero-shot
     split is then `data_dir`'s held-out tasks, which a run with `test_dir` never scores).
     The speed-quality curve uses at most `curve_max_samples` in-domain samples (every task
-    kept)."""
+    kept). Runs trained on data of different MuJoCo versions, or scored on data of another
+    version than theirs, are refused (`data_mujoco`)."""
     commit = git_commit(mark_dirty=True)  # read before the (long) evaluation, like `faf-sim eval`
     if test_dir is not None:
         check_disjoint_seeds(data_dir, test_dir)
+    mujoco = data_mujoco(run_dirs, data_dir, test_dir)
     # before any model is loaded or scored: runs on other samples cannot share the table
     check_comparable({str(run): load_config(Path(run) / CONFIG_NAME) for run in run_dirs})
     cache = DemoCache(data_dir, max_demos, test_dir, validation)
@@ -343,8 +347,23 @@ def evaluate_runs(
         "curve_samples": len(range(len(in_domain))[curve_subset(in_domain, curve_max_samples)]),
         "zero_shot_tasks": list(cfg0.data.zero_shot_tasks),
         "commit": commit,
+        "data_mujoco": mujoco,
+        "software": software_versions(commit=False),
     }
     return results
+
+
+def data_mujoco(run_dirs, data_dir, test_dir=None) -> str | None:
+    """The one MuJoCo version of the runs' training data, `data_dir`'s files and
+    `test_dir`'s (None where none records one); raises ValueError if two differ."""
+    sources = {
+        f"{run} (its training data)": data_record.data_mujoco(data_record.read_record(run))
+        for run in run_dirs
+    }
+    for directory in (data_dir, test_dir):
+        if directory is not None:
+            sources.update(file_mujoco_versions(task_files(directory).values()))
+    return check_one_mujoco(sources, "score together")
 
 
 def run_summary(run_dir, cfg: FlowGenConfig) -> dict:
@@ -356,7 +375,9 @@ def run_summary(run_dir, cfg: FlowGenConfig) -> dict:
         "batch_size": cfg.train.batch_size,
         "seed": cfg.train.seed,  # pairs runs of one seed across JSONs (seed_means)
     }
-    out["data"] = data_record.summary(data_record.read_record(run_dir))
+    record = data_record.read_record(run_dir)
+    out["data"] = data_record.summary(record)
+    out["software"] = (record or {}).get("software")  # what trained it; None if not recorded
     log = Path(run_dir) / LOSS_LOG_NAME
     if log.exists():
         with log.open() as f:

@@ -7,10 +7,14 @@ from pathlib import Path
 
 import torch
 
+from faf_sim.data.writer import file_mujoco_versions
+from faf_sim.eval.provenance import check_one_mujoco
+
+from ..common.data_record import with_versions
 from ..common.train import train
 from .augment import random_shift, shift_seed
 from .config import FlowGenConfig
-from .dataset import FlowDataset, collate, load_demos
+from .dataset import FlowDataset, collate, load_demos, task_files
 from .models import build_model
 from .train_data import data_record
 
@@ -39,7 +43,9 @@ def train_flow(
     snapshot_steps=(),
 ) -> dict:
     """Train (or resume) the flow run in `out_dir` on the training split of `data_dir`;
-    returns `{"step", "loss"}` at the end (see agents/common/train.train)."""
+    returns `{"step", "loss"}` at the end (see agents/common/train.train). Task files of
+    different MuJoCo versions are refused (faf_sim.eval.provenance.check_one_mujoco)."""
+    mujoco = check_one_mujoco(file_mujoco_versions(task_files(data_dir).values()), "train on")
     demos = load_demos(
         data_dir, "train", cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks
     )
@@ -48,7 +54,7 @@ def train_flow(
         FlowDataset(demos),
         lambda: build_model(cfg),
         out_dir,
-        record=data_record(data_dir, demos),
+        record=with_versions(data_record(data_dir, demos), mujoco),
         collate=collate,
         augment=shift_augment(cfg),
         device=device,

@@ -1,7 +1,8 @@
 """Join the shard files of a task (`<Name>.shard<i>of<n>.hdf5`) into `<Name>.hdf5`.
 
 Demos are renumbered in seed order, counters are summed, splits recomputed; the merged file
-is written to a temporary name and renamed, so it appears complete or not at all.
+is written to a temporary name and renamed, so it appears complete or not at all. Shards
+collected with different MuJoCo versions are refused (see faf_sim.eval.provenance).
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ import h5py
 import numpy as np
 
 from faf_sim.data.config import CollectConfig
-from faf_sim.data.writer import split_names
+from faf_sim.data.writer import VERSIONS_ATTR, file_mujoco_versions, split_names
+from faf_sim.eval.provenance import check_one_mujoco
 
 
 def merge_shards(out_dir: str | Path, task: str) -> Path:
@@ -23,6 +25,7 @@ def merge_shards(out_dir: str | Path, task: str) -> Path:
     shards = sorted(out.glob(f"{task}.shard*of*.hdf5"))
     if not shards:
         raise FileNotFoundError(f"no shard files {task}.shard*of*.hdf5 in {out}")
+    check_one_mujoco(file_mujoco_versions(shards), "merge")
     target = out / f"{task}.hdf5"
     tmp = target.with_name(target.name + ".tmp")
     sources = [h5py.File(p, "r") for p in shards]
@@ -36,6 +39,8 @@ def merge_shards(out_dir: str | Path, task: str) -> Path:
             data = dst.create_group("data")
             for key in ("env_args", "config", "faf_sim_version", "seed_start"):
                 data.attrs[key] = first.attrs[key]
+            if all(VERSIONS_ATTR in f["data"].attrs for f in sources):  # else: unknown
+                data.attrs[VERSIONS_ATTR] = first.attrs[VERSIONS_ATTR]
             data.attrs["shard"] = np.array([0, 1])
             data.attrs["merged_from"] = json.dumps([p.name for p in shards])
             failed = sorted(

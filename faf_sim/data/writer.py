@@ -9,9 +9,12 @@ rename) and into the file's attributes at the next commit, so that a resumed col
 every seed already tried. The copy makes a commit cost the file's size (~0.1 s per 100 MB).
 
 Layout (robomimic's, extended): `data` with attrs `env_args` (JSON), `total`, `attempts`,
-`failures`, `seed_start`, `shard`, `config`, `faf_sim_version`; `data/demo_K` (K in seed
-order) with the episode's datasets and attrs `instruction`, `seed`, `success_step`,
-`num_samples`; `mask/{train, valid, test}` arrays of demo names as bytes.
+`failures`, `seed_start`, `shard`, `config`, `faf_sim_version`, `software_versions` (JSON of
+`faf_sim.eval.provenance.software_versions()` when the file was created: MuJoCo, mink, numpy...
+and the commit; files from before have none); `data/demo_K` (K in seed order) with the
+episode's datasets and attrs `instruction`, `seed`, `success_step`, `num_samples`;
+`mask/{train, valid, test}` arrays of demo names as bytes. Demos of two MuJoCo versions never
+share a file: appending to a file of another version is refused.
 """
 
 from __future__ import annotations
@@ -19,15 +22,34 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import warnings
 from pathlib import Path
 
 import h5py
 import numpy as np
 
 from faf_sim.data.config import CollectConfig
+from faf_sim.eval.provenance import mujoco_version, software_versions
 from faf_sim.tracking.episode import Episode
 
 IMAGE_SUFFIX = "_rgb"
+VERSIONS_ATTR = "software_versions"
+
+
+def stored_versions(data: h5py.Group) -> dict | None:
+    """The software versions a demo file's `data` group records; None for files from before
+    files recorded them."""
+    raw = data.attrs.get(VERSIONS_ATTR)
+    return None if raw is None else json.loads(raw)
+
+
+def file_mujoco_versions(paths) -> dict[str, str | None]:
+    """`{path: MuJoCo version the demo file was collected with, None = unknown}`."""
+    out = {}
+    for path in paths:
+        with h5py.File(path, "r") as f:
+            out[str(path)] = mujoco_version(stored_versions(f["data"]))
+    return out
 
 
 def split_names(names: list[str], valid_fraction: float, test_fraction: float) -> dict:
@@ -104,6 +126,23 @@ class DemoFile:
                 f"{self.path} holds seeds from --seed-start {start} --shard {shard[0]}/{shard[1]}"
                 f", not {self.seed_start} {self.shard[0]}/{self.shard[1]}"
             )
+        stored_mujoco = mujoco_version(stored_versions(data))
+        installed = mujoco_version(software_versions(commit=False))
+        if stored_mujoco is None:
+            warnings.warn(
+                f"{self.path} records no MuJoCo version (collected before files recorded one); "
+                f"appending demos made with mujoco {installed} to it: if it was collected with "
+                "another version, the file mixes two physics",
+                UserWarning,
+                stacklevel=3,
+            )
+        elif stored_mujoco != installed:
+            raise ValueError(
+                f"{self.path} was collected with mujoco {stored_mujoco}; this install has mujoco "
+                f"{installed}: its demos and new ones would come from two physics. Install "
+                f"mujoco=={stored_mujoco} (pip install -e '.[dev]' -c constraints.txt), or use "
+                "another --out"
+            )
 
     @property
     def total(self) -> int:
@@ -169,6 +208,7 @@ class DemoFile:
         data.attrs["env_args"] = json.dumps(self.env_args, sort_keys=True)
         data.attrs["config"] = self.config.to_json()
         data.attrs["faf_sim_version"] = faf_sim.__version__
+        data.attrs[VERSIONS_ATTR] = json.dumps(software_versions())
         data.attrs["seed_start"] = self.seed_start
         data.attrs["shard"] = np.array(self.shard, dtype=np.int64)
         return data
