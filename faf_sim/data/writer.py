@@ -139,9 +139,8 @@ class DemoFile:
         elif stored_mujoco != installed:
             raise ValueError(
                 f"{self.path} was collected with mujoco {stored_mujoco}; this install has mujoco "
-                f"{installed}: its demos and new ones would come from two physics. Install "
-                f"mujoco=={stored_mujoco} (pip install -e '.[dev]' -c constraints.txt), or use "
-                "another --out"
+                f"{installed}: its demos and new ones would come from two physics. Use another "
+                f"--out, or install mujoco=={stored_mujoco} to append to it"
             )
 
     @property
