@@ -304,7 +304,7 @@ def test_seed_pool_script_writes_the_pooled_table(tmp_path):
     assert "[StackCup] s0 -1.00, s1 +2.00: mean +0.50 [-18.56, +19.56]; [X] s0 +2.00" in text
 
 
-def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):
+def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
     train_dir = _write(tmp_path / "train", 0, demos=(6, 2))
     test_dir = _write(tmp_path / "test", 100, demos=(4, 3))
@@ -359,9 +359,10 @@ def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch):
     again = tmp_path / "again.md"
     assert main(["flow-report", str(out), "--markdown", str(again)]) == 0
     assert again.read_text() == markdown
-    with pytest.raises(SystemExit, match="not an eval-flow JSON"):
-        (tmp_path / "other.json").write_text("{}")
-        main(["flow-report", str(tmp_path / "other.json")])
+    (tmp_path / "other.json").write_text("{}")
+    capsys.readouterr()
+    assert main(["flow-report", str(tmp_path / "other.json")]) == 2
+    assert "not an eval-flow JSON" in capsys.readouterr().err
     # a test set that repeats training seeds is refused before anything is written
     bad = tmp_path / "bad.json"
     with pytest.raises(ValueError, match="repeats seeds"):
