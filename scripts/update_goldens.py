@@ -7,7 +7,9 @@ Run it after an intended change of physics (MuJoCo, mink or daqp versions, the s
 controller) and commit the file with the change; tests/test_golden.py fails by name on any
 unintended one. The digest is the SHA-256 of `data.qpos` (float64: the robot's joints and
 every object's pose) after reset and after each of `STEPS` `env.step(expert.act(obs))` in
-`obs_mode="state"`.
+`obs_mode="state"`, for each physics setting of `PHYSICS`: the env's defaults, and the
+`legacy` setting the flow studies' data of results/ was collected with (no gaze control, IK
+from the measured joints), whose goldens must never change while those results stand.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ from faf_sim.eval.provenance import software_versions
 GOLDEN_PATH = Path(__file__).resolve().parents[1] / "tests" / "golden" / "expert_steps.json"
 SEED = 0
 STEPS = 50  # control steps [0.1 s each]
+# name -> env kwargs of a physics setting the goldens cover
+PHYSICS = {"default": {}, "legacy": {"gaze": False, "ik_feedback": "measured"}}
 
 
 def golden_tasks() -> list[str]:
@@ -33,10 +37,12 @@ def golden_tasks() -> list[str]:
     return list(registry.tasks())
 
 
-def expert_steps_digest(name: str, seed: int = SEED, steps: int = STEPS) -> dict:
-    """`{"steps", "sha256"}` of task `name`'s first `steps` expert steps from `reset(seed)`;
-    `steps` is fewer if the episode ends before."""
-    env = gym.make(registry.env_id(name), obs_mode="state")
+def expert_steps_digest(
+    name: str, seed: int = SEED, steps: int = STEPS, env_kwargs: dict | None = None
+) -> dict:
+    """`{"steps", "sha256"}` of task `name`'s first `steps` expert steps from `reset(seed)`
+    (the env made with `env_kwargs`); `steps` is fewer if the episode ends before."""
+    env = gym.make(registry.env_id(name), obs_mode="state", **(env_kwargs or {}))
     try:
         obs, _ = env.reset(seed=seed)
         expert = registry.make_expert(env, seed)
@@ -56,11 +62,15 @@ def expert_steps_digest(name: str, seed: int = SEED, steps: int = STEPS) -> dict
 
 def main() -> None:
     versions = software_versions()
-    goldens = {}
-    for name in golden_tasks():
-        start = time.perf_counter()
-        goldens[name] = expert_steps_digest(name)
-        print(f"{name}: {goldens[name]['sha256'][:12]} ({time.perf_counter() - start:.2f} s)")
+    physics = {}
+    for setting, kwargs in PHYSICS.items():
+        goldens = {}
+        for name in golden_tasks():
+            start = time.perf_counter()
+            goldens[name] = expert_steps_digest(name, env_kwargs=kwargs)
+            took = time.perf_counter() - start
+            print(f"{setting} {name}: {goldens[name]['sha256'][:12]} ({took:.2f} s)")
+        physics[setting] = {"env_kwargs": kwargs, "tasks": goldens}
     record = {
         "what": f"sha256 of data.qpos (float64) after reset(seed={SEED}) and after each of the "
         f"first {STEPS} expert steps, obs_mode='state' (scripts/update_goldens.py)",
@@ -68,7 +78,7 @@ def main() -> None:
         "mujoco": versions["mujoco"],
         "commit": versions["commit"],
         "software": versions,
-        "tasks": goldens,
+        "physics": physics,
     }
     GOLDEN_PATH.parent.mkdir(parents=True, exist_ok=True)
     GOLDEN_PATH.write_text(json.dumps(record, indent=1) + "\n")

@@ -231,3 +231,32 @@ def test_diverged_physics_raises_instead_of_a_silent_reset(tmp_path, monkeypatch
     env.reset(seed=0)
     env.step(action)
     env.close()
+
+
+def _gaze_offsets(gaze: bool, task: str = "BinPicking", seed: int = 555000) -> np.ndarray:
+    """(T, 2) angles [rad] of the env's gaze point from head_rgbd_sensor's optical axis along
+    an expert episode (BinPicking: the base turns from the table to the bin)."""
+    from faf_sim.registry import make_expert
+
+    env = gym.make(f"faf_sim/{task}-v0", gaze=gaze).unwrapped
+    obs, _ = env.reset(seed=seed)
+    expert = make_expert(env, seed)
+    offsets = []
+    while not expert.done:
+        obs, *_ = env.step(expert.act(obs))
+        offsets.append(env.gaze_controller.offsets(env.data, env.gaze_point()))
+        head = env.robot.qpos(env.data)[[C.JOINTS.index(n) for n in C.HEAD_JOINTS]]
+        for name, angle in zip(C.HEAD_JOINTS, head):
+            low, high = C.JOINT_RANGES[name]
+            assert low - 1e-3 <= angle <= high + 1e-3
+    env.close()
+    return np.array(offsets)
+
+
+def test_gaze_keeps_its_point_in_the_head_cameras_view():
+    """With gaze control the point (halfway between the hand and where head_fixed looked at
+    reset) stays within ~10 deg of the head camera's axis once the head has turned to it;
+    with the head held, it leaves the view (half the field of view is ~22 deg)."""
+    on, off = _gaze_offsets(True), _gaze_offsets(False)
+    assert np.abs(on[10:]).max() < np.deg2rad(10.0)
+    assert np.abs(off).max() > np.deg2rad(30.0)

@@ -108,3 +108,46 @@ def test_arm_moves_before_the_base(env):
             env.step(np.concatenate([target, [0.0]]).astype(np.float32))
         moves.append(np.linalg.norm(env.robot.qpos(env.data)[:2] - start))
     assert np.median(moves) < 0.05, moves
+
+
+def _press_into_table(ik_feedback: str, depth_m: float = 0.035, steps: int = 120):
+    """ReachTarget seed 6: the top-down target, lowered until the closed fingertips would be
+    `depth_m` into the table top, commanded at once from reset and held for `steps` steps.
+    Returns (base yaw change [rad], base travel [m], lowest fingertip above the table [m],
+    hand's xy distance from the target [m], the free-space base travel to the same pose)."""
+    import gymnasium as gym
+
+    import faf_sim  # noqa: F401  (registers the tasks)
+
+    env = gym.make("faf_sim/ReachTarget-v0", ik_feedback=ik_feedback).unwrapped
+    env.reset(seed=6)
+    tips = [env.model.site(f"hand_{side}_finger_tip_frame").id for side in ("l", "r")]
+    table_z = 0.72  # tasks/reach_target.py TABLE_TOP_Z_M
+    site_above_tips_m = 0.0155  # grasp site above the closed fingertips, top-down
+    target = env.target_pose.copy()
+    target[2] = table_z + site_above_tips_m - depth_m
+    q0 = env.robot.qpos(env.data)
+    for _ in range(steps):
+        env.step(np.concatenate([target, [1.0]]))
+    q = env.robot.qpos(env.data)
+    lowest_tip = min(env.data.site_xpos[i][2] for i in tips)
+    hand_xy = np.linalg.norm(env.ee_pose()[:2] - target[:2])
+    env.close()
+    return abs(q[2] - q0[2]), np.linalg.norm(q[:2] - q0[:2]), lowest_tip - table_z, hand_xy
+
+
+def test_a_target_into_the_table_keeps_the_hand_at_the_contact_with_bounded_base_motion():
+    """The default IK feedback (base from the commanded joints, arm from the measured ones):
+    the hand presses on the table top where it meets it, and the base moves about as much as
+    it needs for the pose in free space (~0.2 m, a few degrees), not more each step."""
+    yaw, travel, tip_above_m, hand_xy = _press_into_table("split")
+    assert 0.0 <= tip_above_m < 0.01  # at the contact: not lifted off, not through the table
+    assert yaw < np.deg2rad(10.0) and travel < 0.3
+    assert hand_xy < 0.06  # friction holds it where it met the table, near the target
+
+
+def test_ik_from_measured_joints_drifts_the_base_under_contact():
+    """Why the default is not the old feedback from every measured joint: the blocked hand's
+    residual never closes and is integrated into base motion (yaw and travel keep growing)."""
+    yaw, travel, _, _ = _press_into_table("measured")
+    assert yaw > np.deg2rad(20.0) or travel > 0.4

@@ -58,8 +58,22 @@ def register(subparsers) -> None:
     p.add_argument(
         "--cameras",
         type=camera_list,
-        default="head_fixed,hand_camera",
-        help="cameras stored (head_fixed first)",
+        default="head_fixed,head_rgbd_sensor,hand_camera",
+        help="cameras stored (head_fixed first; a policy sees head_rgbd_sensor and hand_camera)",
+    )
+    p.add_argument(
+        "--no-gaze",
+        action="store_true",
+        help="hold the head where reset put it (default: the gaze controller keeps the "
+        "workspace in head_rgbd_sensor's view)",
+    )
+    p.add_argument(
+        "--ik-feedback",
+        choices=("split", "measured"),
+        default="split",
+        help="whole-body IK from commanded base and measured arm (split, default) or from "
+        "every measured joint; --no-gaze --ik-feedback measured --cameras "
+        "head_fixed,hand_camera collects the flow studies' data of results/",
     )
     p.add_argument(
         "--post-success-steps", type=non_negative_int, default=0, help="steps kept after success"
@@ -100,6 +114,8 @@ def run(args) -> int:
             post_success_steps=args.post_success_steps,
         ),
         compression=args.compression,
+        gaze=not args.no_gaze,
+        ik_feedback=args.ik_feedback,
     )
     for name in names:
         check_resumable(out, name, args.seed_start, args.shard, config)

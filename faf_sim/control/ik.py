@@ -17,6 +17,8 @@ import numpy as np
 from faf_sim.robot import constants as C
 from faf_sim.scene.assets import asset_path
 
+FROZEN_BASE_DAMPING = 1e3  # base velocity cost of the arm-only pass of solve_split
+
 
 @dataclass(frozen=True)
 class IKConfig:
@@ -29,6 +31,11 @@ class IKConfig:
     base_yaw_damping: float | None = None  # velocity cost of base yaw [per rad]; None: base_damping
     arm_damping: float = 0.02
     lm_damping: float = 1e-3  # Levenberg-Marquardt damping of the frame task
+    # how far the base's commanded position may lead its measured one as the start of the
+    # kinematic pass of solve_split [m, rad]: the lag of free driving at the velocity limits
+    # stays within it, a base pushed against furniture does not
+    base_leash_m: float = 0.01
+    base_leash_rad: float = 0.02
     solver: str = "daqp"
     iterations: int = 1  # QP solves per control step, each over dt / iterations
 
@@ -87,8 +94,52 @@ class WholeBodyIK:
             mink.ConfigurationLimit(self.model),
             mink.VelocityLimit(self.model, {n: C.VELOCITY_LIMITS[n] for n in C.IK_JOINTS}),
         ]
+        # The arm-only pass of `solve_split`: the base's velocity cost so high that the QP
+        # leaves it where the kinematic pass put it.
+        cfg_leash = (cfg.base_leash_m, cfg.base_leash_m, cfg.base_leash_rad)
+        self._leash = np.array(cfg_leash)
+        frozen = damping.copy()
+        frozen[: len(C.BASE_JOINTS)] = FROZEN_BASE_DAMPING
+        self.frozen_base_task = mink.DampingTask(self.model, cost=frozen)
 
-    def solve(self, q: np.ndarray, target_pose: np.ndarray, dt: float) -> IKResult:
+    def solve_split(
+        self, q_command: np.ndarray, q_measured: np.ndarray, target_pose: np.ndarray, dt: float
+    ) -> IKResult:
+        """Joint targets for `target_pose` from both the commanded and the measured joints.
+
+        The base comes from a kinematic pass that starts at the last commanded joints (the
+        base at most `base_leash_*` ahead of where it is): its residual closes as the commanded
+        configuration reaches the target, so the base goes where the free-space solution puts
+        it and no further, whatever holds the hand back. The arm comes from a second pass that
+        starts at the measured joints with the base held there, so that a lagging or loaded arm
+        and a base held back by contact (CloseBox's base against the box) are still made up for
+        by the arm (the integral action of feedback from measured joints), the arm one
+        velocity-limited step ahead of where it is. From the measured joints alone, a hand held
+        back by contact (a target a few cm into a table) leaves a residual that never closes,
+        and the IK integrates it into base motion step after step: on ReachTarget seed 6,
+        3.5 cm into the table, 43 deg of base yaw and 0.5 m of travel in 20 s
+        (tests/test_ik.py). From the commanded joints alone, a base held back by contact is
+        taken to be where it was sent, and the hand falls short by as much.
+        """
+        base = len(C.BASE_JOINTS)
+        q_measured = np.asarray(q_measured, dtype=float)
+        lead = np.clip(q_command[:base] - q_measured[:base], -self._leash, self._leash)
+        q_start = np.concatenate([q_measured[:base] + lead, q_command[base:]])
+        kinematic = self.solve(q_start, target_pose, dt)
+        arm = self.solve(q_measured, target_pose, dt, damping_task=self.frozen_base_task)
+        q = np.concatenate([kinematic.q[:base], arm.q[base:]])
+        self.configuration.update(q)
+        reached = self.site_pose()
+        return IKResult(
+            q=q,
+            reached_pose=reached,
+            pos_residual_m=float(np.linalg.norm(target_pose[:3] - reached[:3])),
+            rot_residual_rad=quat_angle(target_pose[3:], reached[3:]),
+        )
+
+    def solve(
+        self, q: np.ndarray, target_pose: np.ndarray, dt: float, damping_task=None
+    ) -> IKResult:
         """Joint targets one control period `dt` [s] ahead, moving towards `target_pose`.
 
         q: (8,) current joint positions in the order of C.IK_JOINTS.
@@ -100,7 +151,7 @@ class WholeBodyIK:
             mink.SO3(np.asarray(target_pose[3:], dtype=float)), np.asarray(target_pose[:3])
         )
         self.frame_task.set_target(target)
-        tasks = [self.frame_task, self.posture_task, self.damping_task]
+        tasks = [self.frame_task, self.posture_task, damping_task or self.damping_task]
         step = dt / self.config.iterations
         for _ in range(self.config.iterations):
             velocity = mink.solve_ik(

@@ -22,6 +22,8 @@ class CollectConfig:
     valid_fraction, test_fraction: split sizes; the highest seeds go to test, the ones before
         them to valid (at least one each once a file has 3 demos).
     max_attempts_factor: give up on a task after this many attempts per demo asked for.
+    gaze, ik_feedback: the env's head gaze control and IK feedback (faf_sim.envs.base_env);
+        `gaze=False, ik_feedback="measured"` collects with the physics of the flow studies.
     """
 
     record: RecordConfig = field(default_factory=RecordConfig)
@@ -30,6 +32,8 @@ class CollectConfig:
     valid_fraction: float = 0.1
     test_fraction: float = 0.1
     max_attempts_factor: float = 3.0
+    gaze: bool = True
+    ik_feedback: str = "split"
 
     def __post_init__(self):
         if self.compression not in ("gzip", "lzf", "none"):
@@ -48,7 +52,12 @@ class CollectConfig:
 
 def env_kwargs(config: CollectConfig) -> dict[str, Any]:
     """Constructor kwargs of the env that collects (it renders nothing itself)."""
-    return {"obs_mode": "state", "image_size": config.record.image_size}
+    return {
+        "obs_mode": "state",
+        "image_size": config.record.image_size,
+        "gaze": config.gaze,
+        "ik_feedback": config.ik_feedback,
+    }
 
 
 def make_env_args(task: str, env_id: str, config: CollectConfig) -> dict[str, Any]:

@@ -17,6 +17,7 @@ from gymnasium import spaces
 from faf_sim.cameras import projection
 from faf_sim.cameras.rendering import CameraRenderer, make_fast
 from faf_sim.control.action_spaces import ActionSpec, make_action_spec
+from faf_sim.control.gaze import GazeController, view_anchor
 from faf_sim.control.ik import IKConfig, WholeBodyIK, quat_angle
 from faf_sim.envs.state_case import StateCase
 from faf_sim.robot import constants as C
@@ -25,6 +26,10 @@ from faf_sim.scene.assets import asset_path
 
 OBS_MODES = ("state", "rgb", "rgbd")
 CONTROL_MODES = ("ee_pose", "joint")
+# Where whole-body IK starts each step: "split" (base from the commanded joints, arm from the
+# measured ones: WholeBodyIK.solve_split) or "measured" (every joint from its measured
+# position, as faf-sim did before; a hand held back by contact then drifts the base).
+IK_FEEDBACK = ("split", "measured")
 # MuJoCo's checks for a diverged simulation: on a NaN, Inf or huge qpos / qvel / qacc it warns
 # (and writes MUJOCO_LOG.TXT) and then *resets mjData to the model's defaults* and goes on.
 _DIVERGENCE_WARNINGS = {
@@ -72,6 +77,16 @@ class FafEnv(gym.Env):
     | `<camera>_rgb` | (S, S, 3) uint8 | with obs_mode rgb or rgbd |
     | `<camera>_depth` | (S, S) float32 | depth along the optical axis [m], obs_mode rgbd |
 
+    ## Head and IK
+    `gaze=True` (default): in ee_pose mode the head pan/tilt keep `gaze_point()` (halfway
+    between the hand and where head_fixed looked at reset) in head_rgbd_sensor's view
+    (faf_sim/control/gaze.py); `gaze=False` holds the head where reset put it.
+    `ik_feedback="split"` (default): whole-body IK takes the base from the commanded joints and
+    the arm from the measured ones, so a target a few cm into a surface keeps the hand at the
+    contact with bounded base motion; `"measured"`: every joint from its measured position.
+    `gaze=False, ik_feedback="measured"` is the physics of the flow studies in results/
+    (data collected before either existed), bit for bit.
+
     ## Timing
     Policy at 10 Hz, physics at 500 Hz (50 substeps). Rewards are sparse: 1 on success.
 
@@ -106,11 +121,15 @@ class FafEnv(gym.Env):
         render_size: int = 256,
         render_camera: str = C.FIXED_CAMERA,
         terminate_on_success: bool = True,
+        gaze: bool = True,
+        ik_feedback: str = "split",
     ):
         if obs_mode not in OBS_MODES:
             raise ValueError(f"obs_mode {obs_mode!r} not in {OBS_MODES}")
         if control_mode not in CONTROL_MODES:
             raise ValueError(f"control_mode {control_mode!r} not in {CONTROL_MODES}")
+        if ik_feedback not in IK_FEEDBACK:
+            raise ValueError(f"ik_feedback {ik_feedback!r} not in {IK_FEEDBACK}")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode {render_mode!r} not in {self.metadata['render_modes']}")
         for camera in cameras:
@@ -124,6 +143,8 @@ class FafEnv(gym.Env):
         self.render_size = int(render_size)
         self.render_camera = render_camera
         self.terminate_on_success = terminate_on_success
+        self.gaze = bool(gaze)
+        self.ik_feedback = ik_feedback
 
         self.model = self._compile()
         make_fast(self.model)
@@ -134,6 +155,10 @@ class FafEnv(gym.Env):
         self._head_sensor_id = self.model.camera(C.HEAD_CAMERA).id
 
         self.ik = WholeBodyIK(self.ik_config)
+        self.gaze_controller = GazeController(self.model, self.control_dt)
+        self._head_index = np.array([C.JOINTS.index(name) for name in C.HEAD_JOINTS])
+        ranges = [C.JOINT_RANGES[name] or (-np.inf, np.inf) for name in C.IK_JOINTS]
+        self._ik_low, self._ik_high = np.array(ranges).T
         self.action_spec: ActionSpec = make_action_spec(control_mode)
         self.action_space = self.action_spec.space
         self.observation_space = self._make_observation_space()
@@ -161,6 +186,15 @@ class FafEnv(gym.Env):
         returning an ee_pose action and `done` (see faf_sim.envs.expert). It may read the
         privileged state (object poses) to plan, and draws its variation from `rng`."""
         raise NotImplementedError(f"{type(self).__name__} has no scripted expert")
+
+    def gaze_point(self) -> np.ndarray:
+        """(3,) world point the head camera keeps in view with `gaze=True` [m]: halfway
+        between the grasp site and the view anchor of reset (faf_sim/control/gaze.py). A task
+        may name another point, derived from the robot's state and its sensors only (never from
+        object poses: the head angles are observations)."""
+        hand = self.data.site_xpos[self.robot.grasp_site_id]
+        weight = self.gaze_controller.config.hand_weight
+        return self._gaze_anchor + weight * (hand - self._gaze_anchor)
 
     def state_cases(self) -> list[StateCase]:
         """Hand-made states for the tests: one success, and near misses that must fail."""
@@ -237,6 +271,9 @@ class FafEnv(gym.Env):
         )
         self._check_diverged("reset", seed)
         self._place_fixed_camera()
+        self._gaze_anchor = view_anchor(
+            self.model, self.data, C.FIXED_CAMERA, self.robot.robot_geom_ids
+        )
         self._last_target_pose = self.ee_pose()
         obs = self._get_obs()
         info = {"instruction": self.instruction(), **self._evaluate()}
@@ -250,6 +287,8 @@ class FafEnv(gym.Env):
         action, clipped = self.action_spec.validate(action)
         if self.control_mode == "ee_pose":
             ik_info = self._ee_pose_targets(action)
+            if self.gaze:
+                self._gaze_targets()
         else:
             ik_info = self._joint_targets(action)
         self._apply_joint_target()
@@ -279,8 +318,15 @@ class FafEnv(gym.Env):
         target[3:] /= np.linalg.norm(target[3:])
         self._last_target_pose = target
         n_ik = len(C.IK_JOINTS)
-        q = self.robot.qpos(self.data)[:n_ik]
-        result = self.ik.solve(q, target, self.control_dt)
+        # Base from the commanded joints, arm from the measured ones (WholeBodyIK.solve_split:
+        # bounded base motion when contact holds the hand back). The commanded joints are
+        # clipped to the ranges, which a task's start pose may exceed by a joint's margin.
+        q_command = np.clip(self._joint_target[:n_ik], self._ik_low, self._ik_high)
+        q_measured = self.robot.qpos(self.data)[:n_ik]
+        if self.ik_feedback == "measured":
+            result = self.ik.solve(q_measured, target, self.control_dt)
+        else:
+            result = self.ik.solve_split(q_command, q_measured, target, self.control_dt)
         self._joint_target[:n_ik] = result.q
         self._set_gripper_target(C.gripper_command_to_rad(float(action[7])))
         ee = self.ee_pose()
@@ -291,6 +337,13 @@ class FafEnv(gym.Env):
             "ee_pos_error_m": float(np.linalg.norm(ee[:3] - target[:3])),
             "ee_rot_error_rad": quat_angle(ee[3:], target[3:]),
         }
+
+    def _gaze_targets(self) -> None:
+        """Head pan/tilt targets that keep `gaze_point()` in head_rgbd_sensor's view."""
+        head = self._head_index
+        self._joint_target[head] = self.gaze_controller.targets(
+            self.data, self.robot.qpos(self.data)[head], self._joint_target[head], self.gaze_point()
+        )
 
     def _joint_targets(self, action: np.ndarray) -> dict[str, Any]:
         """Move each commanded joint target towards `action` at most at its velocity limit."""

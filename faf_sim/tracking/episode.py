@@ -37,7 +37,10 @@ class RecordConfig:
     """
 
     image_size: int = 128
-    cameras: tuple[str, ...] = (C.FIXED_CAMERA, C.HAND_CAMERA)
+    # head_rgbd_sensor (a policy's camera) before hand_camera: the hand camera is then still
+    # rendered last in every frame, so head_fixed's depth (and so the tracks) is the same as
+    # with (head_fixed, hand_camera) alone, the cameras of the flow studies' data
+    cameras: tuple[str, ...] = (C.FIXED_CAMERA, C.HEAD_CAMERA, C.HAND_CAMERA)
     track: TrackConfig = field(default_factory=TrackConfig)
     post_success_steps: int = 0
     hold_steps: int = 60  # 6 s: a released towel or object may take that long to settle

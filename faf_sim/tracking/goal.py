@@ -28,7 +28,13 @@ def _twin(env):
     twin = _TWINS.get(env)
     if twin is None:
         kwargs = dict(env.spec.kwargs) if env.spec is not None else {}
-        kwargs.update(obs_mode="state", render_mode=None, image_size=env.image_size)
+        kwargs.update(
+            obs_mode="state",
+            render_mode=None,
+            image_size=env.image_size,
+            gaze=env.gaze,
+            ik_feedback=env.ik_feedback,
+        )
         twin = type(env)(**kwargs)
         _TWINS[env] = twin
     return twin
