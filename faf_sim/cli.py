@@ -31,6 +31,7 @@ COMMAND_MODULES = (
     "bench_flow",
     "show_flow",
     "flow_report",
+    "train_policy",
 )
 
 

@@ -3,7 +3,8 @@
 import pytest
 import torch
 
-from faf_sim.agents.flow.augment import random_shift, shift_seed
+from faf_sim.agents.common.augment import shift_seed
+from faf_sim.agents.flow.augment import random_shift
 from faf_sim.agents.flow.dataset import to_pixels
 
 S = 16

@@ -17,6 +17,7 @@ import pytest
 from faf_sim import __version__
 from faf_sim.agents.flow.config import FlowGenConfig
 from faf_sim.agents.flow.synthetic_data import write_task_file
+from faf_sim.agents.policy.config import PolicyConfig
 from faf_sim.cli import build_parser, main
 from faf_sim.commands import bench
 from faf_sim.commands.errors import UserError
@@ -120,9 +121,44 @@ MISTAKES = [
     ("eval-table {other_json} --json {new}.json", "is not a `faf-sim eval` report"),
     ("eval-table {flow_json} --json {new}.json", "is not a `faf-sim eval` report"),
     ("eval-table {other_json} --json {empty}", "--json {empty}: is a directory"),
-    # eval (faf_sim/commands/eval.py: its own checks, argparse's format)
+    # eval
     ("eval --policy expert --episodes 0 --json {new}.json", "argument --episodes: 0 is not >="),
     ("eval --policy expert --shard x --json {new}.json", "is not of the form i/n"),
+    ("eval --policy expert --tasks NoSuchTask --json {new}.json", "unknown task 'NoSuchTask'"),
+    ("eval --policy expert --json {empty}", "--json {empty}: is a directory"),
+    ("eval --policy expert --policy-run {policy_run} --json {new}.json", "takes no --policy-run"),
+    ("eval --policy oracle --json {new}.json", "--policy oracle needs --policy-run RUN"),
+    ("eval --policy oracle --policy-run {new}/r --json {new}.json", "no such run directory"),
+    ("eval --policy oracle --policy-run {empty} --json {new}.json", "has no config.json and no"),
+    ("eval --policy oracle --policy-run {run} --json {new}.json", "is a flow-generation run"),
+    ("eval --policy dp-goal --policy-run {policy_run} --json {new}.json", "with --cond goal"),
+    ("eval --policy faf --policy-run {policy_run} --json {new}.json", "needs --flow-run"),
+    (
+        "eval --policy faf --policy-run {policy_run} --flow-run {policy_run} --json {new}.json",
+        "is a policy run, not a flow-generation run",
+    ),
+    (
+        "eval --policy fm --policy-run {policy_run} --flow-run {run} --json {new}.json",
+        "needs a fm flow run; {run} is faf",
+    ),
+    (
+        "eval --policy oracle --policy-run {policy_run} --flow-run {run} --json {new}.json",
+        "generates no flow: leave out --flow-run",
+    ),
+    # train-policy
+    ("train-policy --data {new}/d --out {new}", "--data {new}/d: no such directory"),
+    ("train-policy --data {file} --out {new}", "is a file, not a directory"),
+    ("train-policy --data {empty} --out {new}", "holds no <Task>.hdf5 files"),
+    ("train-policy --data {data} --out {new}", "has no obs/head_rgbd_sensor_rgb: collect"),
+    ("train-policy --data {data} --tasks StackCup --out {new}", "has no demo file for --tasks"),
+    ("train-policy --data {data} --tasks NoSuchTask --out {new}", "unknown task 'NoSuchTask'"),
+    ("train-policy --data {data} --cond image --out {new}", "argument --cond: invalid choice"),
+    ("train-policy --data {data} --steps 0 --out {new}", "argument --steps: 0 is not >= 1"),
+    ("train-policy --data {data} --batch-size 0 --out {new}", "argument --batch-size: 0 is not"),
+    ("train-policy --data {data} --flow-noise-prob 2 --out {new}", "2.0 is not in [0, 1]"),
+    ("train-policy --data {data} --steps 5 --snapshot-steps 9 --out {new}", "not in 1..4"),
+    ("train-policy --data {data} --out {file}", "--out {file}: is a file, not a directory"),
+    ("train-policy --data {data} --resnet-weights {new}/w.pt --out {new}", "no such file"),
     # bench, bench-flow
     ("bench --steps 0", "argument --steps: 0 is not >= 1"),
     ("bench --runs -1", "argument --runs: -1 is not >= 1"),
@@ -170,6 +206,10 @@ def _write_workspace(root: Path) -> dict[str, str]:
     paths["bad_config"].mkdir()
     (paths["bad_config"] / "config.json").write_text("{not json")
     (paths["bad_config"] / "checkpoint.pt").write_bytes(b"x")
+    paths["policy_run"] = root / "policy_run"  # a policy run's config, a checkpoint not loaded
+    paths["policy_run"].mkdir()
+    PolicyConfig().to_json(paths["policy_run"] / "config.json")
+    (paths["policy_run"] / "checkpoint.pt").write_bytes(b"not loaded by any row")
     paths["other_json"] = root / "other.json"
     paths["other_json"].write_text(json.dumps({"a": 1}))
     paths["list_json"] = root / "list.json"

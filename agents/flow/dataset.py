@@ -174,6 +174,31 @@ def load_demos(
     )
 
 
+def flow_inputs(
+    rgb: np.ndarray, ee_mask: np.ndarray, goal: np.ndarray, query_px: np.ndarray, image_size: int
+) -> dict:
+    """One flow-generation input as training sees it (load_demos + FlowDataset), batch 1:
+    `rgb (R, R, 3)` uint8 (I), `ee_mask (R, R)`, `goal (R, R, 3)` uint8 (G) and the query
+    grid `query_px (N, 2)` [px of R] -> `image (1, 4, S, S)`, `goal (1, 3, S, S)`, `query
+    (1, N, 2)` normalized; e.g. for a flow generated at the start of a closed-loop episode."""
+    R = float(rgb.shape[0])
+    mask = (np.asarray(ee_mask) > 0).astype(np.uint8)[None, None] * 255  # (1, 1, R, R)
+    image = np.concatenate(
+        [
+            _resize(np.asarray(rgb).transpose(2, 0, 1)[None], image_size, "bilinear"),
+            _resize(mask, image_size, "nearest"),
+        ],
+        axis=1,
+    )
+    goal_chw = _resize(np.asarray(goal).transpose(2, 0, 1)[None], image_size, "bilinear")
+    query = to_normalized(torch.from_numpy(np.asarray(query_px, dtype=np.float32)), R)
+    return {
+        "image": torch.from_numpy(image).float() / 255.0,
+        "goal": torch.from_numpy(goal_chw).float() / 255.0,
+        "query": query[None],
+    }
+
+
 class FlowDataset(torch.utils.data.Dataset):
     """Torch view of `FlowDemos`: dict samples in the model's batch format (see agents/base)."""
 

@@ -70,8 +70,36 @@ def _path(rng, task_index: int, frames: int, success_step: int, image_px: int, s
     return np.clip(path, 0, image_px - size)
 
 
-def make_demo(task_index: int, seed: int, image_px: int = 64) -> dict:
-    """One synthetic demo as the arrays and attributes of `data/demo_K`."""
+def policy_observations(centres: np.ndarray, frames: np.ndarray, image_px: int) -> dict:
+    """What a policy trains on, made up to fit the synthetic gripper: the gripper's image
+    position as a top-down hand pose over a 0.4 m square, the robot still at the origin, the
+    hand closing halfway through, and the frames as both policy cameras (the hand camera's
+    upside down, so the two differ)."""
+    T1 = len(centres)
+    xyz = np.stack(
+        [0.4 + 0.4 * centres[:, 1] / image_px, 0.2 - 0.4 * centres[:, 0] / image_px,
+         np.full(T1, 0.9)], axis=1,
+    )  # fmt: skip
+    top_down = np.array([0.0, 1.0, 0.0, 0.0])  # 180 deg about x: the hand's z points down
+    gripper = (np.arange(T1) >= T1 // 2).astype(np.float64)[:, None]
+    qpos = np.zeros((T1, 11))
+    qpos[:, 3] = 0.25  # arm lift, for a state that is not all zeros
+    ee_pose = np.concatenate([xyz, np.repeat(top_down[None], T1, 0)], axis=1)
+    actions = np.concatenate([ee_pose[1:], gripper[1:]], axis=1).astype(np.float32)
+    return {
+        "actions": actions,
+        "obs/qpos": qpos,
+        "obs/qvel": np.zeros_like(qpos),
+        "obs/ee_pose": ee_pose,
+        "obs/gripper": gripper,
+        "obs/head_rgbd_sensor_rgb": frames,
+        "obs/hand_camera_rgb": frames[:, ::-1].copy(),
+    }
+
+
+def make_demo(task_index: int, seed: int, image_px: int = 64, policy_obs: bool = False) -> dict:
+    """One synthetic demo as the arrays and attributes of `data/demo_K`; `policy_obs` adds
+    what a policy trains on (`policy_observations`), with `ee_pose` actions."""
     rng = np.random.default_rng([task_index, seed])
     size = max(4, round(image_px / 5))  # gripper side [px]
     num_samples = int(rng.integers(30, 50))  # T actions, T + 1 frames
@@ -95,10 +123,11 @@ def make_demo(task_index: int, seed: int, image_px: int = 64) -> dict:
     u0, v0 = np.round(corners[0]).astype(int)
     ee_mask[v0 : v0 + size, u0 : u0 + size] = 1
     centres = corners + size / 2
-    return {
-        "actions": np.concatenate(
+    extra = policy_observations(centres, frames, image_px) if policy_obs else {}
+    return extra | {
+        "actions": extra.get("actions", np.concatenate(
             [np.diff(centres, axis=0), np.zeros((num_samples, 6))], axis=1
-        ).astype(np.float32),
+        ).astype(np.float32)),
         "states": centres.astype(np.float64),
         "head_fixed_rgb": frames,
         "ee_mask": ee_mask,
@@ -123,10 +152,17 @@ def _inside(points: np.ndarray, corner: np.ndarray, size: int) -> np.ndarray:
 
 
 def write_task_file(
-    path: Path, task: str, demos: int, image_px: int, test_fraction=0.1, seed_start: int = 0
+    path: Path,
+    task: str,
+    demos: int,
+    image_px: int,
+    test_fraction=0.1,
+    seed_start: int = 0,
+    policy_obs: bool = False,
 ) -> None:
     """Write `demos` demos (seeds seed_start..seed_start+demos−1) of one synthetic task,
-    named demo_0.. in seed order; the last seeds are test."""
+    named demo_0.. in seed order; the last seeds are test. `policy_obs`: with the robot
+    observations and policy cameras of `policy_observations`."""
     task_index = TASKS.index(task) if task in TASKS else len(TASKS)
     tmp = path.with_suffix(".tmp")
     with h5py.File(tmp, "w") as f:
@@ -135,8 +171,10 @@ def write_task_file(
             {"env_name": f"faf_sim/{task}-v0", "synthetic": True, "image_px": image_px}
         )
         for i in range(demos):
-            demo = make_demo(task_index, seed_start + i, image_px)
+            demo = make_demo(task_index, seed_start + i, image_px, policy_obs)
             g = data.create_group(f"demo_{i}")
+            for key in [k for k in demo if k.startswith("obs/") and k != "obs/head_fixed_rgb"]:
+                g.create_dataset(key, data=demo[key])
             for key in ("actions", "states", "ee_mask", "goal_rgb"):
                 g.create_dataset(key, data=demo[key])
             g.create_dataset("obs/head_fixed_rgb", data=demo["head_fixed_rgb"], compression="gzip")

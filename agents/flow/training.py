@@ -10,9 +10,10 @@ import torch
 from faf_sim.data.writer import file_mujoco_versions
 from faf_sim.eval.provenance import check_one_mujoco
 
+from ..common.augment import shift_seed
 from ..common.data_record import with_versions
 from ..common.train import train
-from .augment import random_shift, shift_seed
+from .augment import random_shift
 from .config import FlowGenConfig
 from .dataset import FlowDataset, collate, load_demos, task_files
 from .models import build_model

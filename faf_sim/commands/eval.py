@@ -10,30 +10,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from faf_sim.eval.provenance import git_commit
-
-
-def positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} is not >= 1")
-    return value
-
-
-def parse_shard(text: str) -> tuple[int, int]:
-    """Parse "i/n" into (i, n), 0 <= i < n."""
-    try:
-        index, count = (int(part) for part in text.split("/"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"shard {text!r} is not of the form i/n (e.g. 0/4)"
-        ) from None
-    if count < 1 or not 0 <= index < count:
-        raise argparse.ArgumentTypeError(f"shard {text!r} needs n >= 1 and 0 <= i < n")
-    return index, count
+from faf_sim.commands.errors import (
+    UserError,
+    output_file,
+    positive_int,
+    require_run_dir,
+    shard,
+    task_list,
+)
+from faf_sim.eval.provenance import git_commit, software_versions
 
 
 def register(subparsers) -> None:
@@ -47,21 +32,77 @@ def register(subparsers) -> None:
         "in %%) and writes a JSON report (and a Markdown table next to it).",
     )
     p.add_argument("--policy", required=True, choices=sorted(POLICIES))
-    p.add_argument("--tasks", default="all", help='"all" (the 13 benchmark tasks) or Name,Name')
+    p.add_argument(
+        "--policy-run",
+        default=None,
+        metavar="RUN",
+        help="learned policies: the train-policy run (its snapshots/<run>_stepS/ too)",
+    )
+    p.add_argument(
+        "--flow-run",
+        default=None,
+        metavar="RUN",
+        help="faf, fm, diffusion: the train-flow run that generates each episode's flow",
+    )
+    p.add_argument(
+        "--threads",
+        type=positive_int,
+        default=None,
+        help="torch threads per worker for learned policies (default: cores / workers)",
+    )
+    p.add_argument(
+        "--tasks", type=task_list, default="all", help='"all" (the 13 benchmark tasks) or Name,Name'
+    )
     p.add_argument("--episodes", type=positive_int, default=20, help="episodes per task")
     p.add_argument("--seed-start", type=int, default=0, help="first seed S")
     p.add_argument("--workers", type=positive_int, default=1, help="processes (spawn)")
     p.add_argument(
         "--shard",
-        type=parse_shard,
+        type=shard,
         default=(0, 1),
         metavar="i/n",
         help="run only the seeds whose index (0..N-1) is i modulo n",
     )
     p.add_argument("--json", required=True, help="output JSON path")
     p.add_argument("--markdown", default=None, help="Markdown table (default: JSON path .md)")
-    p.add_argument("--video", default=None, metavar="DIR", help="one mp4 per episode here")
+    p.add_argument(
+        "--video",
+        default=None,
+        metavar="DIR",
+        help="one mp4 per episode here (learned policies: the conditioning over head_fixed "
+        "frame 0 beside the policy's cameras)",
+    )
     p.set_defaults(func=run)
+
+
+def policy_request(args: argparse.Namespace):
+    """The policy to run and, for a learned one, what its runs are (checked before any episode
+    runs: a missing run, a run of the wrong kind or of another conditioning is refused)."""
+    import os
+
+    from faf_sim.eval.rollout import LEARNED_POLICIES, PolicyRequest
+
+    if args.policy not in LEARNED_POLICIES:
+        if args.policy_run or args.flow_run:
+            raise UserError(f"--policy {args.policy} takes no --policy-run or --flow-run")
+        return PolicyRequest(args.policy), None
+    if not args.policy_run:
+        raise UserError(f"--policy {args.policy} needs --policy-run RUN (faf-sim train-policy)")
+    require_run_dir(args.policy_run, "--policy-run")
+    if args.flow_run:
+        require_run_dir(args.flow_run, "--flow-run")
+    from faf_sim.agents.policy.actor import RunError, check_runs, run_summary
+
+    try:
+        check_runs(args.policy, args.policy_run, args.flow_run)
+    except RunError as err:
+        raise UserError(str(err)) from None
+    threads = args.threads or max(1, (os.cpu_count() or 1) // args.workers)
+    request = PolicyRequest(args.policy, args.policy_run, args.flow_run, threads)
+    runs = {"policy": run_summary(args.policy_run)}
+    if args.flow_run:
+        runs["flow"] = run_summary(args.flow_run)
+    return request, runs
 
 
 def run(args: argparse.Namespace) -> int:
@@ -69,31 +110,15 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.eval.rollout import run_episodes
     from faf_sim.eval.success_stats import summarize_episodes
     from faf_sim.eval.tables import order_tasks, success_table
-    from faf_sim.registry import resolve_task_names
-    from faf_sim.registry import tasks as registered_tasks
 
-    try:
-        names = resolve_task_names(args.tasks)
-    except ValueError as err:
-        print(f"faf-sim eval: {err}", file=sys.stderr)
-        return 2
-    if not names:
-        print(
-            "faf-sim eval: --tasks all, but no benchmark task is registered yet (registered: "
-            f"{', '.join(registered_tasks()) or 'none'}); name tasks with --tasks Name,Name",
-            file=sys.stderr,
-        )
-        return 2
-    names = order_tasks(names)
+    names = order_tasks(args.tasks)
+    request, runs = policy_request(args)
     index, count = args.shard
     all_seeds = [args.seed_start + i for i in range(args.episodes)]
     seeds = [s for i, s in enumerate(all_seeds) if i % count == index]
     if not seeds:
-        print(
-            f"faf-sim eval: shard {index}/{count} of {args.episodes} episodes has no seeds",
-            file=sys.stderr,
-        )
-        return 2
+        raise UserError(f"shard {index}/{count} of {args.episodes} episodes has no seeds")
+    output_file(args.json, "--json")
     video_dir = None
     if args.video:
         video_dir = str(Path(args.video))
@@ -102,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
     jobs = [(name, seed) for name in names for seed in seeds]
     commit = git_commit()  # read before the run: the code the episodes ran on
     start = time.perf_counter()
-    results = run_episodes(args.policy, jobs, args.workers, video_dir)
+    results = run_episodes(request, jobs, args.workers, video_dir)
     episodes = [r.to_dict() for r in results]
     summary = summarize_episodes(episodes, names)
     report: dict[str, Any] = {
@@ -116,9 +141,11 @@ def run(args: argparse.Namespace) -> int:
         "wall_s": time.perf_counter() - start,
         "faf_sim_version": faf_sim.__version__,
         "git_commit": commit,
+        "software": software_versions(commit=False),
         "command_line": shlex.join(sys.argv),
         "args": {k: v for k, v in vars(args).items() if k != "func"},
         "video_dir": video_dir,
+        "runs": runs,
         "episodes": episodes,
     }
     out = Path(args.json)

@@ -155,9 +155,11 @@ def check_inputs(args: argparse.Namespace, cfg, data_dir: Path) -> None:
     check_out_dir(Path(args.out), cfg)
 
 
-def check_out_dir(out: Path, cfg) -> None:
-    """UserError unless `out` is new, empty, or a run of `cfg` (which train-flow resumes)."""
-    from faf_sim.agents.flow.config import from_dict
+def check_out_dir(out: Path, cfg, from_dict=None, kind: str = "flow") -> None:
+    """UserError unless `out` is new, empty, or a run of `cfg` (which training resumes);
+    `from_dict` reads a saved config of the run's `kind` (default: a flow run's)."""
+    if from_dict is None:
+        from faf_sim.agents.flow.config import from_dict
 
     output_dir(out)
     if not out.exists() or not any(out.iterdir()):
@@ -171,7 +173,7 @@ def check_out_dir(out: Path, cfg) -> None:
     try:
         saved = from_dict(read_json(config, "--out"))
     except (ValueError, TypeError) as err:
-        raise UserError(f"--out {config}: is not the config of a flow run ({err})") from None
+        raise UserError(f"--out {config}: is not the config of a {kind} run ({err})") from None
     differ = _differences(saved.to_dict(), cfg.to_dict())
     if differ and (out / "checkpoint.pt").exists():
         raise UserError(

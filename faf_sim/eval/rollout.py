@@ -27,6 +27,17 @@ class Policy(Protocol):
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray: ...
 
 
+class PolicySource(Protocol):
+    """What `faf-sim eval` runs: loaded once per process, it says how the env is made and
+    reset, and makes the actor of each episode after the reset."""
+
+    def env_kwargs(self) -> dict[str, Any]: ...
+
+    def reset_options(self) -> dict[str, Any]: ...
+
+    def episode(self, env, seed: int, obs: dict, info: dict) -> Policy: ...
+
+
 class RandomPolicy:
     """Uniform samples of the action space, seeded from the episode seed."""
 
@@ -44,11 +55,61 @@ def _expert(env, seed: int) -> Policy:
     return make_expert(env, seed)
 
 
-# name -> factory(env, seed) -> Policy, called after `env.reset(seed=seed)`.
-POLICIES: dict[str, Callable[[Any, int], Policy]] = {
-    "expert": _expert,
-    "random": RandomPolicy,
+class ScriptedPolicy:
+    """A policy made from the env and the seed alone (the expert, random actions)."""
+
+    def __init__(self, factory: Callable[[Any, int], Policy]):
+        self.factory = factory
+
+    def env_kwargs(self) -> dict[str, Any]:
+        return {}
+
+    def reset_options(self) -> dict[str, Any]:
+        return {}
+
+    def episode(self, env, seed: int, obs: dict, info: dict) -> Policy:
+        return self.factory(env, seed)
+
+
+@dataclass(frozen=True)
+class PolicyRequest:
+    """A policy by name, with the runs a learned one is loaded from."""
+
+    name: str
+    policy_run: str | None = None  # the Action Generation module's run (learned policies)
+    flow_run: str | None = None  # the Flow Generation run (faf, fm, diffusion)
+    threads: int | None = None  # torch CPU threads of a learned policy (None: torch's default)
+
+
+def _learned(request: PolicyRequest) -> PolicySource:
+    # imported here: faf_sim stays torch-free until a learned policy is asked for
+    from faf_sim.agents.policy.actor import LearnedPolicy
+
+    if request.policy_run is None:
+        raise ValueError(f"--policy {request.name} needs --policy-run")
+    return LearnedPolicy(
+        request.name, request.policy_run, request.flow_run, threads=request.threads
+    )
+
+
+# The learned policies of the paper's Table 3 (agents/policy/actor.py): the flow-conditioned
+# policy with flows from Flow as Flow, the flow-matching or the Track2Act-style diffusion run,
+# or the reference flow (Oracle); and the two baselines without a flow.
+LEARNED_POLICIES = ("faf", "fm", "diffusion", "oracle", "dp-goal", "dp-lang")
+
+# name -> loader(request) -> PolicySource, called once per process.
+POLICIES: dict[str, Callable[[PolicyRequest], PolicySource]] = {
+    "expert": lambda request: ScriptedPolicy(_expert),
+    "random": lambda request: ScriptedPolicy(RandomPolicy),
+    **{name: _learned for name in LEARNED_POLICIES},
 }
+
+
+def load_policy(policy: str | PolicyRequest) -> PolicySource:
+    request = policy if isinstance(policy, PolicyRequest) else PolicyRequest(policy)
+    if request.name not in POLICIES:
+        raise ValueError(f"unknown policy {request.name!r}; known: {', '.join(POLICIES)}")
+    return POLICIES[request.name](request)
 
 
 @dataclass(frozen=True)
@@ -58,7 +119,9 @@ class EpisodeResult:
     steps: control steps taken; sim_s: simulated time of those steps [s] (reset's settling not
     counted); wall_s: wall-clock time of the episode, reset and policy included [s];
     success_step: the step at which success was first seen (0 = already at reset), else None;
-    error: the traceback if the episode raised (then it counts as a failure).
+    error: the traceback if the episode raised (then it counts as a failure);
+    stats: what a learned policy reports of the episode (its conditioning flow's ADE, policy and
+    flow ms; agents/policy/actor.EpisodeStats), None for scripted ones.
     """
 
     task: str
@@ -69,6 +132,7 @@ class EpisodeResult:
     wall_s: float
     success_step: int | None
     error: str | None = None
+    stats: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -79,27 +143,36 @@ def video_name(task: str, seed: int) -> str:
 
 
 def run_episode(
-    env, task: str, seed: int, policy: str = "expert", video_path: str | Path | None = None
+    env,
+    task: str,
+    seed: int,
+    policy: str | PolicySource = "expert",
+    video_path: str | Path | None = None,
 ) -> EpisodeResult:
     """Run `policy` on `env` (made by gym.make, so with its TimeLimit) from `reset(seed=seed)`
     until success (the env terminates on it) or truncation at max_episode_steps.
 
     With `video_path`, `env` must have render_mode="rgb_array"; every frame, the reset one
-    included, goes to an mp4 there.
+    included, goes to an mp4 there (an actor with `video_frame(obs, frame)` composes its own,
+    e.g. the conditioning flow beside the policy's cameras).
     """
-    if policy not in POLICIES:
-        raise ValueError(f"unknown policy {policy!r}; known: {', '.join(POLICIES)}")
+    source = load_policy(policy) if isinstance(policy, str) else policy
     start = time.perf_counter()
-    obs, info = env.reset(seed=int(seed))
-    actor = POLICIES[policy](env, int(seed))
+    obs, info = env.reset(seed=int(seed), options=source.reset_options() or None)
+    actor = source.episode(env, int(seed), obs, info)
     data = env.unwrapped.data
     sim_start_s = data.time
     writer = None
+
+    def frame() -> np.ndarray:
+        picture = env.render()
+        return actor.video_frame(obs, picture) if hasattr(actor, "video_frame") else picture
+
     if video_path is not None:
         from faf_sim.eval.video import Mp4Writer
 
         writer = Mp4Writer(video_path, fps=env.metadata.get("render_fps", 10))
-        writer.append(env.render())
+        writer.append(frame())
     steps, success_step = 0, None
     try:
         if info.get("success"):
@@ -108,7 +181,7 @@ def run_episode(
             obs, _, terminated, truncated, info = env.step(actor.act(obs))
             steps += 1
             if writer is not None:
-                writer.append(env.render())
+                writer.append(frame())
             if info.get("success"):
                 success_step = steps
             if terminated or truncated:
@@ -124,6 +197,7 @@ def run_episode(
         sim_s=float(data.time - sim_start_s),
         wall_s=time.perf_counter() - start,
         success_step=success_step,
+        stats=actor.episode_stats() if hasattr(actor, "episode_stats") else None,
     )
 
 
@@ -134,10 +208,8 @@ class EpisodeRunner:
     does not stop an evaluation of thirteen.
     """
 
-    def __init__(self, policy: str, video_dir: str | Path | None = None):
-        if policy not in POLICIES:
-            raise ValueError(f"unknown policy {policy!r}; known: {', '.join(POLICIES)}")
-        self.policy = policy
+    def __init__(self, policy: str | PolicyRequest, video_dir: str | Path | None = None):
+        self.policy = load_policy(policy)
         self.video_dir = None if video_dir is None else Path(video_dir)
         self._envs: dict[str, Any] = {}
 
@@ -148,9 +220,9 @@ class EpisodeRunner:
             import faf_sim  # noqa: F401  (registers the tasks)
             from faf_sim.registry import env_id
 
-            kwargs = {}
+            kwargs = dict(self.policy.env_kwargs())
             if self.video_dir is not None:
-                kwargs = {"render_mode": "rgb_array", "render_camera": VIDEO_CAMERA}
+                kwargs.update(render_mode="rgb_array", render_camera=VIDEO_CAMERA)
             self._envs[task] = gym.make(env_id(task), **kwargs)
         return self._envs[task]
 
@@ -187,7 +259,7 @@ class EpisodeRunner:
 _WORKER_RUNNER: EpisodeRunner | None = None
 
 
-def worker_init(policy: str, video_dir: str | None) -> None:
+def worker_init(policy: str | PolicyRequest, video_dir: str | None) -> None:
     """Pool initializer: each worker process makes its own runner (and so its own envs)."""
     global _WORKER_RUNNER
     _WORKER_RUNNER = EpisodeRunner(policy, video_dir)
@@ -199,7 +271,7 @@ def worker_run(job: tuple[str, int]) -> EpisodeResult:
 
 
 def run_episodes(
-    policy: str,
+    policy: str | PolicyRequest,
     jobs: Sequence[tuple[str, int]],
     workers: int = 1,
     video_dir: str | Path | None = None,
@@ -212,7 +284,8 @@ def run_episodes(
     from tqdm import tqdm
 
     results: dict[tuple[str, int], EpisodeResult] = {}
-    bar = tqdm(total=len(jobs), desc=f"eval {policy}", unit="ep", file=sys.stderr)
+    name = policy.name if isinstance(policy, PolicyRequest) else policy
+    bar = tqdm(total=len(jobs), desc=f"eval {name}", unit="ep", file=sys.stderr)
     successes = 0
 
     def record(result: EpisodeResult) -> None:

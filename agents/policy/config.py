@@ -1,0 +1,140 @@
+"""Configuration of the Action Generation module: frozen dataclasses and the presets.
+
+A policy run's resolved `PolicyConfig` is saved as JSON next to its checkpoints
+(`config.json`), so that `faf-sim eval` rebuilds exactly the trained policy.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from faf_sim.robot import constants as C
+
+from ..common.train_config import TrainConfig, build_dataclass
+
+CONDITIONS = ("flow", "goal", "lang")
+
+
+@dataclass(frozen=True)
+class PolicyModelConfig:
+    """Encoders and DiT trunk."""
+
+    image_size: int = 64  # side of the observation images the encoders see [px]
+    cameras: tuple[str, ...] = (C.HEAD_CAMERA, C.HAND_CAMERA)  # O_t; `head_fixed` is an option
+    hidden: int = 256  # DiT width d = size of the conditioning vector
+    depth: int = 4  # DiT blocks
+    heads: int = 4
+    mlp_ratio: float = 4.0
+    gn_group_size: int = 16  # channels per GroupNorm group in each ResNet-18
+    resnet_weights: str | None = None  # local ResNet-18 state dict (e.g. ImageNet); None = random
+    flow_hidden: int = 512  # width of the MLP that encodes the conditioning flow
+    lang_dim: int = 128  # size of the learned word embeddings (DP-Lang)
+
+
+@dataclass(frozen=True)
+class FlowNoiseConfig:
+    """Noise on the conditioning flow while training (`cond = flow`), so that the policy
+    tolerates generated flows (EE ADE ~18 px of 256 for Flow as Flow at the cpu preset) after
+    training on exact ones. Each sample, with probability `prob`: the whole flow is shifted by
+    N(0, offset_std²), each point's displacement from its query is scaled by U(1 ± scale), and
+    step h gets N(0, (point_std h / (H - 1))²) per coordinate (no noise on the query grid,
+    which a generated flow reproduces exactly). Units: normalized coordinates (2 / R per px)."""
+
+    prob: float = 0.8
+    offset_std: float = 0.04  # ~5 px of 256
+    scale: float = 0.2
+    point_std: float = 0.08  # ~10 px of 256 at the last step
+
+
+@dataclass(frozen=True)
+class PolicyConfig:
+    """Everything a policy run needs."""
+
+    preset: str = "cpu"
+    cond: str = "flow"  # flow | goal | lang
+    chunk: int = 16  # actions predicted per call (1.6 s at 10 Hz)
+    execute: int = 8  # of them executed before the next call (receding horizon)
+    ode_steps: int = 10  # Euler steps of the action ODE from r = 0 to 1
+    horizon: int = 8  # H of the conditioning flow
+    num_points: int = 100  # N of the conditioning flow
+    model: PolicyModelConfig = field(default_factory=PolicyModelConfig)
+    flow_noise: FlowNoiseConfig = field(default_factory=FlowNoiseConfig)
+    train: TrainConfig = field(default_factory=TrainConfig)
+    tasks: tuple[str, ...] = ()  # tasks trained on; () = every task file in the data
+    data_image_size: int = 0  # R of the training data's images [px]; set when training starts
+    vocabulary: tuple[str, ...] = ()  # DP-Lang's words, fixed from the training instructions
+
+    def __post_init__(self):
+        if self.cond not in CONDITIONS:
+            raise ValueError(f"unknown conditioning {self.cond!r}; expected one of {CONDITIONS}")
+        if not 1 <= self.execute <= self.chunk:
+            raise ValueError(f"execute {self.execute} must be in 1..chunk ({self.chunk})")
+        if self.ode_steps < 1:
+            raise ValueError(f"ode_steps must be >= 1, got {self.ode_steps}")
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def to_json(self, path: str | Path) -> None:
+        Path(path).write_text(json.dumps(self.to_dict(), indent=2, sort_keys=True) + "\n")
+
+
+def from_dict(values: dict) -> PolicyConfig:
+    return build_dataclass(PolicyConfig, values)
+
+
+def load_config(path: str | Path) -> PolicyConfig:
+    return from_dict(json.loads(Path(path).read_text()))
+
+
+def is_policy_config(values: dict) -> bool:
+    """Whether a run's config.json (as a dict) is a policy's (a flow run's has `flow`)."""
+    return "cond" in values and "flow" not in values
+
+
+def preset(name: str, cond: str = "flow") -> PolicyConfig:
+    """`cpu`: 64 px, DiT 256 x 4, trains within the hour on this 2-core machine.
+    `paper`: 256 px observations, DiT 1024 x 12, paper Table 5's optimisation.
+    `tiny`: 16 px, DiT 64 x 1, for tests."""
+    if name == "cpu":
+        return PolicyConfig(
+            preset="cpu",
+            cond=cond,
+            train=TrainConfig(
+                steps=3000, batch_size=64, lr=3e-4, warmup_steps=300, shift_px=3, ckpt_every=250
+            ),
+        )
+    if name == "paper":
+        return PolicyConfig(
+            preset="paper",
+            cond=cond,
+            model=PolicyModelConfig(image_size=256, hidden=1024, depth=12, heads=16),
+            train=TrainConfig(
+                steps=100_000,
+                batch_size=512,
+                lr=1e-4,
+                warmup_steps=9_000,
+                ema_decay=0.9999,
+                num_workers=8,
+                log_every=50,
+                ckpt_every=2_000,
+                shift_px=12,
+            ),
+        )
+    if name == "tiny":
+        return PolicyConfig(
+            preset="tiny",
+            cond=cond,
+            model=PolicyModelConfig(image_size=16, hidden=64, depth=1, heads=2, flow_hidden=64),
+            train=TrainConfig(steps=100, batch_size=8, lr=1e-3, warmup_steps=10, ema_decay=0.99),
+        )
+    raise ValueError(f"unknown preset {name!r}; expected 'cpu', 'paper' or 'tiny'")
+
+
+def with_overrides(cfg: PolicyConfig, **train_overrides) -> PolicyConfig:
+    """`cfg` with TrainConfig fields replaced (None values are ignored)."""
+    overrides = {key: val for key, val in train_overrides.items() if val is not None}
+    return replace(cfg, train=replace(cfg.train, **overrides))

@@ -1,0 +1,220 @@
+"""Policy training samples from the demo HDF5 files (DESIGN §8), loaded into memory.
+
+A sample at control step t of a demo is (O_t, s_t, c, a_{t:t+C}):
+- O_t: the frames of the policy's cameras at t (`obs/<camera>_rgb`, resized to the model size);
+- s_t: the robot state (agents/policy/actions.robot_state) in the episode frame;
+- c: the conditioning of the whole episode: the exact flow Ξ of the demo (the tracks at the H
+  frames from 0 to the success step, as the flow models are trained on, normalized
+  x = 2 uv / R - 1) with the EE labels of its points, or the goal frame G, or the
+  instruction's word ids;
+- a_{t:t+C}: the next C `ee_pose` actions in the episode frame (actions.encode_actions),
+  past the demo's end padded with its last action (Diffusion Policy's padding: the policy
+  learns to hold still once done).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from faf_sim.data.reader import frame_indices
+
+from ..common.data_record import make_record
+from ..flow.dataset import task_files, to_normalized
+from .actions import EpisodeFrame, encode_actions, robot_state
+from .config import PolicyConfig
+
+MAX_WORDS = 12  # instruction length in words (the longest of the 13 tasks' has 8)
+PAD, UNKNOWN = 0, 1  # word ids below the vocabulary's
+
+
+class DataError(ValueError):
+    """The demo files cannot train this policy (a user's mistake, e.g. a missing camera)."""
+
+
+def words(instruction: str) -> list[str]:
+    return re.findall(r"[a-z]+", instruction.lower())
+
+
+def vocabulary(instructions) -> tuple[str, ...]:
+    """The sorted words of `instructions`: DP-Lang's learned embedding has one row per word."""
+    return tuple(sorted({w for text in instructions for w in words(text)}))
+
+
+def word_ids(instruction: str, vocab: tuple[str, ...]) -> np.ndarray:
+    """(MAX_WORDS,) int64 ids (PAD after the end, UNKNOWN for a word not in `vocab`)."""
+    index = {w: i + 2 for i, w in enumerate(vocab)}
+    ids = [index.get(w, UNKNOWN) for w in words(instruction)][:MAX_WORDS]
+    return np.array(ids + [PAD] * (MAX_WORDS - len(ids)), dtype=np.int64)
+
+
+def resize_images(images: np.ndarray, size: int) -> np.ndarray:
+    """(M, R, R, 3) uint8 -> (M, 3, S, S) uint8 (antialiased bilinear), in chunks."""
+    out = np.empty((len(images), 3, size, size), dtype=np.uint8)
+    for start in range(0, len(images), 256):
+        x = torch.from_numpy(np.ascontiguousarray(images[start : start + 256]))
+        x = x.permute(0, 3, 1, 2).float()
+        if x.shape[-1] != size:
+            x = F.interpolate(x, size=(size, size), mode="bilinear", antialias=True)
+        out[start : start + 256] = x.round().clamp(0, 255).to(torch.uint8).numpy()
+    return out
+
+
+@dataclass
+class PolicyDemos:
+    """Every demo of a policy training set, frames at the model size (numpy)."""
+
+    images: dict[str, np.ndarray]  # camera -> (F, 3, S, S) uint8, all demos' frames in a row
+    state: np.ndarray  # (F, STATE_DIM) float32
+    actions: np.ndarray  # (A, ACTION_DIM) float32, all demos' actions in a row
+    frame_start: np.ndarray  # (D,) first frame of each demo in `images` / `state`
+    action_start: np.ndarray  # (D,) first action of each demo
+    num_actions: np.ndarray  # (D,) T of each demo
+    flow: np.ndarray  # (D, H, N, 2) float32 normalized
+    point_is_ee: np.ndarray  # (D, N) bool
+    goal: np.ndarray  # (D, 3, S, S) uint8
+    instruction: list[str]  # (D,)
+    image_px: int  # R, the side of the data's images [px]
+    task: list[str]  # (D,)
+    seed: np.ndarray  # (D,) int64
+
+    def __len__(self) -> int:
+        return len(self.task)
+
+    @property
+    def num_samples(self) -> int:
+        return int(self.num_actions.sum())
+
+
+def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> PolicyDemos:
+    """Every demo of `cfg.tasks` (all task files when empty) under `data_dir`; `split`: a
+    `mask/` split (train, valid, test) or None for every demo."""
+    files = task_files(data_dir)
+    tasks = cfg.tasks or tuple(files)
+    missing = [t for t in tasks if t not in files]
+    if missing:
+        raise DataError(f"{data_dir} has no demo file for {missing}")
+    size = cfg.model.image_size
+    cols: dict[str, list] = {k: [] for k in ("state", "actions", "flow", "ee", "goal", "text")}
+    images: dict[str, list] = {camera: [] for camera in cfg.model.cameras}
+    task_of, seed_of, num_actions, sizes = [], [], [], set()
+    for task in tasks:
+        with h5py.File(files[task], "r") as f:
+            names = sorted(f["data"].keys(), key=lambda name: int(name.split("_")[-1]))
+            if split is not None:
+                if split not in f.get("mask", {}):
+                    raise DataError(f"{files[task]} has no split {split!r} (mask/)")
+                names = [n.decode() if isinstance(n, bytes) else str(n) for n in f["mask"][split]]
+            for name in names:
+                g = f["data"][name]
+                for camera in cfg.model.cameras:
+                    key = f"obs/{camera}_rgb"
+                    if key not in g:
+                        raise DataError(
+                            f"{files[task]} has no {key}: collect the policy's data with "
+                            f"--cameras head_fixed,{','.join(cfg.model.cameras)}"
+                        )
+                    images[camera].append(resize_images(g[key][()], size))
+                qpos = g["obs/qpos"][()]
+                frame = EpisodeFrame.from_qpos(qpos[0])
+                state = robot_state(frame, qpos, g["obs/ee_pose"][()], g["obs/gripper"][()])
+                cols["state"].append(state.astype(np.float32))
+                cols["actions"].append(encode_actions(frame, g["actions"][()]).astype(np.float32))
+                success = int(g.attrs["success_step"])
+                R = float(g["obs/head_fixed_rgb"].shape[1])
+                sizes.add(int(R))
+                tracks = g["flow/tracks"][frame_indices(0, success, cfg.horizon)]
+                cols["flow"].append(to_normalized(tracks.astype(np.float32), R))
+                cols["ee"].append(g["flow/point_is_ee"][()].astype(bool))
+                cols["goal"].append(resize_images(g["goal_rgb"][()][None], size)[0])
+                cols["text"].append(str(g.attrs["instruction"]))
+                task_of.append(task)
+                seed_of.append(int(g.attrs["seed"]))
+                num_actions.append(len(cols["actions"][-1]))
+    if not task_of:
+        raise DataError(f"{data_dir} has no demos for tasks {list(tasks)}")
+    if len(sizes) > 1:
+        raise DataError(f"{data_dir} mixes image sizes {sorted(sizes)}: collect one size")
+    frames = np.array([len(s) for s in cols["state"]])
+    counts = np.array(num_actions)
+    return PolicyDemos(
+        images={camera: np.concatenate(images[camera]) for camera in cfg.model.cameras},
+        state=np.concatenate(cols["state"]),
+        actions=np.concatenate(cols["actions"]),
+        frame_start=np.concatenate([[0], np.cumsum(frames)[:-1]]).astype(np.int64),
+        action_start=np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64),
+        num_actions=counts.astype(np.int64),
+        flow=np.stack(cols["flow"]),
+        point_is_ee=np.stack(cols["ee"]),
+        goal=np.stack(cols["goal"]),
+        instruction=cols["text"],
+        image_px=sizes.pop(),
+        task=task_of,
+        seed=np.array(seed_of, dtype=np.int64),
+    )
+
+
+def demos_digest(demos: PolicyDemos) -> str:
+    """SHA-256 (hex) of the tasks, seeds and arrays the policy is fed."""
+    h = hashlib.sha256()
+    h.update("\n".join(f"{t}:{s}" for t, s in zip(demos.task, demos.seed.tolist())).encode())
+    arrays = [demos.images[c] for c in sorted(demos.images)]
+    arrays += [demos.state, demos.actions, demos.num_actions, demos.flow, demos.point_is_ee]
+    arrays += [demos.goal]
+    for arr in arrays:
+        h.update(np.ascontiguousarray(arr).tobytes())
+    h.update("\n".join(demos.instruction).encode())
+    return h.hexdigest()
+
+
+def data_record(data_dir: str | Path, demos: PolicyDemos) -> dict:
+    """The training-data record of a policy run (agents/common/data_record.py)."""
+    record = make_record(data_dir, demos.task, demos.seed.tolist(), demos_digest(demos))
+    return {**record, "steps": demos.num_samples}
+
+
+class PolicyDataset(torch.utils.data.Dataset):
+    """Torch view of `PolicyDemos`: one dict sample per control step of every demo.
+
+    Keys: `<camera>` (3, S, S) float in [0, 1] for each policy camera, `state` (STATE_DIM,),
+    `actions` (C, ACTION_DIM) (raw: the model normalizes), and the conditioning: `flow`
+    (H, N, 2) and `point_is_ee` (N,), `goal` (3, S, S), or `words` (MAX_WORDS,) int64.
+    """
+
+    def __init__(self, demos: PolicyDemos, cfg: PolicyConfig):
+        self.demos, self.cfg = demos, cfg
+        self.index = np.array(
+            [(d, t) for d in range(len(demos)) for t in range(int(demos.num_actions[d]))],
+            dtype=np.int64,
+        )  # (samples, 2): demo, step
+        self.words = np.stack([word_ids(text, cfg.vocabulary) for text in demos.instruction])
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def __getitem__(self, i: int) -> dict:
+        d, t = (int(v) for v in self.index[i])
+        demos, cfg = self.demos, self.cfg
+        frame = int(demos.frame_start[d]) + t
+        steps = np.minimum(np.arange(t, t + cfg.chunk), int(demos.num_actions[d]) - 1)
+        sample = {
+            camera: torch.from_numpy(demos.images[camera][frame]).float() / 255.0
+            for camera in cfg.model.cameras
+        }
+        sample["state"] = torch.from_numpy(demos.state[frame])
+        sample["actions"] = torch.from_numpy(demos.actions[int(demos.action_start[d]) + steps])
+        if cfg.cond == "flow":
+            sample["flow"] = torch.from_numpy(demos.flow[d])
+            sample["point_is_ee"] = torch.from_numpy(demos.point_is_ee[d])
+        elif cfg.cond == "goal":
+            sample["goal"] = torch.from_numpy(demos.goal[d]).float() / 255.0
+        else:
+            sample["words"] = torch.from_numpy(self.words[d])
+        return sample

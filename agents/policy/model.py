@@ -1,0 +1,201 @@
+"""The Action Generation module (paper §4, Eq. 7): a DiT over an action chunk, conditioned
+through adaLN-Zero on one vector c = emb(r) + Σ_cameras emb(O_t) + emb(s_t) + emb(condition).
+
+The condition is the flow X_{0:H−1} (FaF, its baselines and the Oracle), the goal image G
+(DP-Goal) or the instruction (DP-Lang: a learned embedding of its words, mean-pooled; no
+pretrained text encoder can be downloaded here). Training: a^r = r a + (1 − r) ε on the
+optimal-transport path, target velocity a − ε (Eq. 7). Inference: Euler integration of the
+velocity from r = 0 (noise) to r = 1 in `ode_steps` steps; the observation and condition are
+encoded once per call.
+
+Batches are dicts of tensors (agents/policy/dataset.PolicyDataset): `<camera> (B, 3, S, S)` in
+[0, 1], `state (B, STATE_DIM)`, `actions (B, C, ACTION_DIM)` in physical units (the model
+normalizes them with the training set's statistics, kept in its state dict), and `flow
+(B, H, N, 2)` + `point_is_ee (B, N)` | `goal (B, 3, S, S)` | `words (B, MAX_WORDS)`.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from ..common.dit import DiT, TimestepEmbedder
+from ..common.encoders import IMAGENET_MEAN, IMAGENET_STD, load_resnet_state_dict, resnet18_gn
+from .actions import ACTION_DIM, STATE_DIM
+from .config import PolicyConfig
+from .dataset import MAX_WORDS, PAD
+
+# Sinusoidal embeddings are tuned for integer times up to ~1000 (DiT's diffusion steps): the
+# flow-matching time r in [0, 1] is scaled onto that range.
+TIME_SCALE = 1000.0
+
+
+class Normalizer(nn.Module):
+    """x -> (x − offset) / scale per dimension, fitted on the training set; kept as buffers so
+    that a checkpoint carries the statistics it was trained with."""
+
+    def __init__(self, dim: int):
+        super().__init__()
+        self.register_buffer("offset", torch.zeros(dim))
+        self.register_buffer("scale", torch.ones(dim))
+
+    def set(self, offset: torch.Tensor, scale: torch.Tensor) -> None:
+        self.offset.copy_(offset)
+        self.scale.copy_(torch.clamp(scale, min=1e-4))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return (x - self.offset) / self.scale
+
+    def inverse(self, y: torch.Tensor) -> torch.Tensor:
+        return y * self.scale + self.offset
+
+
+def action_statistics(actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """(offset, scale) mapping each action dimension's training range onto [−1, 1] (Diffusion
+    Policy's min-max normalization); the r6 columns are unit vectors already and keep
+    offset 0, scale 1."""
+    low, high = actions.min(0).values, actions.max(0).values
+    offset, scale = (high + low) / 2, (high - low) / 2
+    offset[3:9], scale[3:9] = 0.0, 1.0
+    return offset, scale
+
+
+def state_statistics(states: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """(mean, std) of each state dimension over the training set."""
+    return states.mean(0), states.std(0)
+
+
+class ImageEncoder(nn.Module):
+    """A GroupNorm ResNet-18 (as the flow models') and a projection: `(B, 3, S, S)` in [0, 1]
+    -> `(B, d)`."""
+
+    def __init__(self, hidden: int, group_size: int, weights_path: str | None):
+        super().__init__()
+        self.net = resnet18_gn(3, group_size)
+        if weights_path:
+            load_resnet_state_dict(self.net, weights_path)
+        self.proj = nn.Linear(512, hidden)
+        self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1), persistent=False)
+        self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1), persistent=False)
+
+    def forward(self, image: torch.Tensor) -> torch.Tensor:
+        return self.proj(self.net((image - self.mean) / self.std))
+
+
+def mlp(in_dim: int, hidden: int, out_dim: int) -> nn.Sequential:
+    return nn.Sequential(
+        nn.Linear(in_dim, hidden), nn.SiLU(), nn.Linear(hidden, hidden), nn.SiLU(),
+        nn.Linear(hidden, out_dim),
+    )  # fmt: skip
+
+
+class FlowEncoder(nn.Module):
+    """`flow (B, H, N, 2)` normalized + `point_is_ee (B, N)` -> `(B, d)`: the query grid, each
+    step's displacement from it (×4: EE displacements are ~0.1-0.5 units) and the EE labels,
+    flattened into an MLP (the grid's order is fixed, so position in the vector is the point)."""
+
+    DISPLACEMENT_GAIN = 4.0
+
+    def __init__(self, horizon: int, num_points: int, hidden: int, out_dim: int):
+        super().__init__()
+        self.net = mlp(horizon * num_points * 2 + num_points, hidden, out_dim)
+
+    def forward(self, flow: torch.Tensor, point_is_ee: torch.Tensor) -> torch.Tensor:
+        query = flow[:, :1]  # (B, 1, N, 2)
+        moved = self.DISPLACEMENT_GAIN * (flow[:, 1:] - query)  # (B, H-1, N, 2)
+        x = torch.cat([query.flatten(1), moved.flatten(1), point_is_ee.float()], dim=1)
+        return self.net(x)
+
+
+class WordEncoder(nn.Module):
+    """`words (B, MAX_WORDS)` ids -> `(B, d)`: mean of learned word embeddings, then an MLP."""
+
+    def __init__(self, vocabulary_size: int, dim: int, out_dim: int):
+        super().__init__()
+        self.embed = nn.Embedding(vocabulary_size + 2, dim, padding_idx=PAD)
+        self.net = mlp(dim, dim, out_dim)
+
+    def forward(self, words: torch.Tensor) -> torch.Tensor:
+        present = (words != PAD).float().unsqueeze(-1)  # (B, L, 1)
+        pooled = (self.embed(words) * present).sum(1) / present.sum(1).clamp(min=1.0)
+        return self.net(pooled)
+
+
+class ChunkPolicy(nn.Module):
+    """Flow-matching DiT policy over a chunk of `cfg.chunk` actions."""
+
+    def __init__(self, cfg: PolicyConfig):
+        super().__init__()
+        self.cfg = cfg
+        m = cfg.model
+        self.cameras = tuple(m.cameras)
+        self.image_encoders = nn.ModuleDict(
+            {c: ImageEncoder(m.hidden, m.gn_group_size, m.resnet_weights) for c in self.cameras}
+        )
+        self.state_encoder = mlp(STATE_DIM, m.hidden, m.hidden)
+        if cfg.cond == "flow":
+            self.cond_encoder = FlowEncoder(cfg.horizon, cfg.num_points, m.flow_hidden, m.hidden)
+        elif cfg.cond == "goal":
+            self.cond_encoder = ImageEncoder(m.hidden, m.gn_group_size, m.resnet_weights)
+        else:
+            self.cond_encoder = WordEncoder(len(cfg.vocabulary), m.lang_dim, m.hidden)
+        self.time_embed = TimestepEmbedder(m.hidden)
+        self.trunk = DiT(
+            ACTION_DIM, ACTION_DIM, m.hidden, m.depth, m.heads, m.mlp_ratio, cfg.chunk
+        )
+        self.action_norm = Normalizer(ACTION_DIM)
+        self.state_norm = Normalizer(STATE_DIM)
+        self.register_buffer("positions", torch.arange(cfg.chunk), persistent=False)
+
+    def set_statistics(self, actions: torch.Tensor, states: torch.Tensor) -> None:
+        """Fit the normalizers on the training set's actions `(M, ACTION_DIM)` and states."""
+        with torch.no_grad():
+            self.action_norm.set(*action_statistics(actions))
+            self.state_norm.set(*state_statistics(states))
+
+    def context(self, batch: dict) -> torch.Tensor:
+        """`(B, d)`: Σ emb(O_t) + emb(s_t) + emb(condition), computed once per call."""
+        c = self.state_encoder(self.state_norm(batch["state"]))
+        for camera in self.cameras:
+            c = c + self.image_encoders[camera](batch[camera])
+        if self.cfg.cond == "flow":
+            return c + self.cond_encoder(batch["flow"], batch["point_is_ee"])
+        if self.cfg.cond == "goal":
+            return c + self.cond_encoder(batch["goal"])
+        return c + self.cond_encoder(batch["words"])
+
+    def velocity(self, a_r: torch.Tensor, r: torch.Tensor, context: torch.Tensor) -> torch.Tensor:
+        """u(a^r, r | O, c) `(B, C, ACTION_DIM)` for normalized `a_r` and times `r (B,)`."""
+        cond = context + self.time_embed(r * TIME_SCALE)
+        return self.trunk(a_r, cond, positions=self.positions)
+
+    def forward(self, batch: dict) -> torch.Tensor:
+        return self.loss(batch)
+
+    def loss(self, batch: dict) -> torch.Tensor:
+        """Eq. 7: ‖u(a^r, r) − (a − ε)‖² with a^r = r a + (1 − r) ε, r ~ U[0, 1]."""
+        a = self.action_norm(batch["actions"])  # (B, C, A)
+        eps = torch.randn_like(a)
+        r = torch.rand(a.shape[0], device=a.device)
+        a_r = r.view(-1, 1, 1) * a + (1 - r.view(-1, 1, 1)) * eps
+        pred = self.velocity(a_r, r, self.context(batch))
+        return ((pred - (a - eps)) ** 2).mean()
+
+    @torch.no_grad()
+    def predict(
+        self, batch: dict, steps: int | None = None, generator: torch.Generator | None = None
+    ) -> torch.Tensor:
+        """A chunk `(B, C, ACTION_DIM)` in physical units: Euler steps of the velocity from
+        noise (r = 0) to r = 1; `generator` seeds the noise."""
+        steps = steps or self.cfg.ode_steps
+        context = self.context(batch)
+        b = context.shape[0]
+        shape = (b, self.cfg.chunk, ACTION_DIM)
+        a = torch.randn(shape, generator=generator, device=context.device)
+        for i in range(steps):
+            r = torch.full((b,), i / steps, device=context.device)
+            a = a + self.velocity(a, r, context) / steps
+        return self.action_norm.inverse(a)
+
+
+__all__ = ["ChunkPolicy", "MAX_WORDS"]

@@ -1,0 +1,80 @@
+"""Training a policy run: its demos, normalizer statistics, data record and augmentation,
+through the one training loop of agents/common/train.py."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import torch
+
+from faf_sim.data.writer import file_mujoco_versions
+from faf_sim.eval.provenance import check_one_mujoco
+
+from ..common.data_record import with_versions
+from ..common.train import train
+from ..flow.dataset import task_files
+from .augment import make_augment
+from .config import PolicyConfig
+from .dataset import DataError, PolicyDataset, data_record, load_policy_demos, vocabulary
+from .model import ChunkPolicy
+
+
+def resolve_config(cfg: PolicyConfig, demos) -> PolicyConfig:
+    """`cfg` with what the data decides: the tasks trained on and DP-Lang's vocabulary."""
+    tasks = cfg.tasks or tuple(dict.fromkeys(demos.task))
+    words = cfg.vocabulary or (vocabulary(demos.instruction) if cfg.cond == "lang" else ())
+    return replace(
+        cfg, tasks=tuple(tasks), vocabulary=tuple(words), data_image_size=demos.image_px
+    )
+
+
+def build_policy(cfg: PolicyConfig, demos) -> ChunkPolicy:
+    """A new policy whose normalizers are fitted on `demos`."""
+    model = ChunkPolicy(cfg)
+    model.set_statistics(torch.from_numpy(demos.actions), torch.from_numpy(demos.state))
+    return model
+
+
+def prepare(cfg: PolicyConfig, data_dir: str | Path, split: str | None = None):
+    """(the resolved config, the demos, the MuJoCo version of the data) of a run on
+    `data_dir`: what training needs before it starts. Task files of different MuJoCo versions
+    are refused; DataError for demo files that cannot train this policy."""
+    files = task_files(data_dir)
+    used = [files[t] for t in cfg.tasks if t in files] if cfg.tasks else list(files.values())
+    try:
+        mujoco = check_one_mujoco(file_mujoco_versions(used), "train on")
+    except ValueError as err:
+        raise DataError(str(err)) from None
+    demos = load_policy_demos(data_dir, cfg, split)
+    return resolve_config(cfg, demos), demos, mujoco
+
+
+def train_policy(
+    cfg: PolicyConfig,
+    data_dir: str | Path,
+    out_dir: str | Path,
+    device: str | None = None,
+    stop_after: int | None = None,
+    progress: bool = True,
+    snapshot_steps=(),
+    split: str | None = None,
+    prepared: tuple | None = None,
+) -> dict:
+    """Train (or resume) the policy run in `out_dir` on the demos of `data_dir` (`split`: a
+    `mask/` split, None = every demo); returns `{"step", "loss"}` (agents/common/train.train).
+    `prepared`: what `prepare(cfg, data_dir, split)` returned, if the caller has it already
+    (the data is then not read again)."""
+    cfg, demos, mujoco = prepared or prepare(cfg, data_dir, split)
+    return train(
+        cfg,
+        PolicyDataset(demos, cfg),
+        lambda: build_policy(cfg, demos),
+        out_dir,
+        record=with_versions(data_record(data_dir, demos), mujoco),
+        augment=make_augment(cfg),
+        device=device,
+        stop_after=stop_after,
+        progress=progress,
+        snapshot_steps=snapshot_steps,
+    )

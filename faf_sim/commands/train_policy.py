@@ -1,0 +1,159 @@
+"""`faf-sim train-policy`: train the Action Generation module (resumes in --out)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from faf_sim.commands.errors import (
+    UserError,
+    check_device,
+    existing_file,
+    non_negative_int,
+    output_dir,
+    positive_float,
+    positive_int,
+    positive_int_list,
+    require_demo_dir,
+    task_list,
+)
+
+
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"{value} is not in [0, 1]")
+    return value
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "train-policy",
+        help="train a DiT policy conditioned on flows, goal images or instructions",
+        description="Train one multi-task policy over the tasks of --data (demos collected with "
+        "--cameras head_fixed,hand_camera,head_rgbd_sensor). --cond flow trains on each demo's "
+        "exact flow, with noise on it so that generated flows are tolerated (the config's "
+        "flow_noise); goal on the goal frame G (DP-Goal); lang on the instruction (DP-Lang). "
+        "Re-running with the same --out resumes from its checkpoint; works under torchrun.",
+    )
+    p.add_argument("--cond", choices=("flow", "goal", "lang"), default="flow")
+    p.add_argument("--data", required=True, help="directory of <Task>.hdf5 demo files")
+    p.add_argument("--preset", choices=("cpu", "paper", "tiny"), default="cpu", help="tiny: tests")
+    p.add_argument("--out", required=True, help="run directory (config, checkpoint, loss.csv)")
+    p.add_argument(
+        "--tasks", type=task_list, default=None, help="comma list of tasks (default: every file)"
+    )
+    p.add_argument(
+        "--split", default=None, help="train only on this mask/ split (default: every demo)"
+    )
+    p.add_argument("--steps", type=positive_int, default=None, help="override the preset's steps")
+    p.add_argument(
+        "--batch-size", type=positive_int, default=None, help="override the global batch"
+    )
+    p.add_argument("--lr", type=positive_float, default=None, help="override the peak lr")
+    p.add_argument("--warmup-steps", type=non_negative_int, default=None)
+    p.add_argument(
+        "--shift-px", type=non_negative_int, default=None, help="random shift of O_t [model px]"
+    )
+    p.add_argument(
+        "--flow-noise-prob",
+        type=_fraction,
+        default=None,
+        help="fraction of samples whose flow gets noise (0: exact flows only)",
+    )
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--num-workers", type=non_negative_int, default=None)
+    p.add_argument(
+        "--resnet-weights", type=existing_file, default=None, help="local ResNet-18 state dict"
+    )
+    p.add_argument("--device", default=None, help="default: cuda if available, else cpu")
+    p.add_argument("--threads", type=positive_int, default=None, help="torch CPU threads")
+    p.add_argument(
+        "--snapshot-steps",
+        type=positive_int_list,
+        default=(),
+        help="comma list of steps at which to keep the run as it is then, in OUT/snapshots/ "
+        "(faf-sim eval takes each as a --policy-run)",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def build_config(args: argparse.Namespace):
+    from dataclasses import replace
+
+    from faf_sim.agents.policy.config import preset, with_overrides
+
+    cfg = with_overrides(
+        preset(args.preset, args.cond),
+        steps=args.steps,
+        batch_size=args.batch_size,
+        lr=args.lr,
+        warmup_steps=args.warmup_steps,
+        seed=args.seed,
+        num_workers=args.num_workers,
+        shift_px=args.shift_px,
+    )
+    if args.tasks:
+        cfg = replace(cfg, tasks=tuple(args.tasks))
+    if args.flow_noise_prob is not None:
+        cfg = replace(cfg, flow_noise=replace(cfg.flow_noise, prob=args.flow_noise_prob))
+    if args.resnet_weights:
+        cfg = replace(cfg, model=replace(cfg.model, resnet_weights=str(args.resnet_weights)))
+    return cfg
+
+
+def check_inputs(args: argparse.Namespace, cfg) -> None:
+    """UserError, before the data is read, for --snapshot-steps outside the run, a --data that
+    is no demo directory or lacks a --tasks task, and a --device that is not there."""
+    output_dir(Path(args.out))
+    steps = cfg.train.steps
+    outside = [s for s in args.snapshot_steps if s >= steps]
+    if outside:
+        raise UserError(
+            f"--snapshot-steps {','.join(map(str, outside))}: not in 1..{steps - 1} (step "
+            f"{steps}, the last, is the run itself)"
+        )
+    files = {f.stem for f in require_demo_dir(args.data, "--data", need_mask=bool(args.split))}
+    missing = [task for task in cfg.tasks if task not in files]
+    if missing:
+        raise UserError(f"--data {args.data}: has no demo file for --tasks {', '.join(missing)}")
+    if args.device:
+        check_device(args.device)
+
+
+def run(args: argparse.Namespace) -> int:
+    import torch
+
+    from faf_sim.agents.policy.config import from_dict
+    from faf_sim.agents.policy.dataset import DataError
+    from faf_sim.agents.policy.training import prepare, train_policy
+    from faf_sim.commands.train_flow import check_out_dir
+
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    cfg = build_config(args)
+    check_inputs(args, cfg)
+    try:
+        prepared = prepare(cfg, args.data, args.split)
+    except DataError as err:
+        raise UserError(f"--data {args.data}: {err}") from None
+    check_out_dir(Path(args.out), prepared[0], from_dict, kind="policy")
+    summary = train_policy(
+        prepared[0],
+        args.data,
+        args.out,
+        device=args.device,
+        progress=not args.no_progress,
+        snapshot_steps=args.snapshot_steps,
+        split=args.split,
+        prepared=prepared,
+    )
+    print(
+        f"trained the {args.cond}-conditioned policy to step {summary['step']}, last loss "
+        f"{summary['loss']:.5f}"
+    )
+    return 0

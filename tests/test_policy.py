@@ -1,0 +1,194 @@
+"""The Action Generation module: action and state encodings, normalization, the flow noise,
+the receding-horizon schedule, training, and refusing runs that cannot serve a method."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+
+from faf_sim.agents.flow.synthetic_data import write_task_file
+from faf_sim.agents.policy import actions as A
+from faf_sim.agents.policy.actor import EpisodeActor, RunError, check_runs
+from faf_sim.agents.policy.augment import noisy_flow
+from faf_sim.agents.policy.config import FlowNoiseConfig, load_config, preset
+from faf_sim.agents.policy.dataset import PolicyDataset, load_policy_demos, word_ids
+from faf_sim.agents.policy.model import ChunkPolicy, action_statistics
+from faf_sim.agents.policy.training import resolve_config, train_policy
+from faf_sim.control.rotations import quat_from_mat
+
+R_PX = 32  # synthetic image size: small, so the tests stay fast
+
+
+def random_quats(n: int, seed: int = 0) -> np.ndarray:
+    q = np.random.default_rng(seed).normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    return np.where(q[:, :1] < 0, -q, q)
+
+
+def test_quaternion_matrix_r6_round_trip():
+    quats = random_quats(200)
+    mats = A.quat_to_matrix(quats)
+    for q, m in zip(quats[:20], mats[:20]):  # agrees with MuJoCo's conversion
+        mj = quat_from_mat(m)
+        assert np.allclose(mj if mj[0] >= 0 else -mj, q, atol=1e-9)
+    assert np.allclose(A.r6_to_matrix(A.matrix_to_r6(mats)), mats, atol=1e-12)
+    assert np.allclose(A.matrix_to_quat(mats), quats, atol=1e-9)
+    # r6 is the same for q and -q: no sign ambiguity to learn
+    assert np.allclose(A.matrix_to_r6(A.quat_to_matrix(-quats)), A.matrix_to_r6(mats))
+
+
+def test_r6_decoding_orthonormalizes_a_perturbed_rotation():
+    mats = A.quat_to_matrix(random_quats(50, seed=1))
+    noisy = A.matrix_to_r6(mats) + 0.05 * np.random.default_rng(2).normal(size=(50, 6))
+    out = A.r6_to_matrix(noisy)
+    assert np.allclose(out @ np.swapaxes(out, -1, -2), np.eye(3), atol=1e-9)
+    assert np.allclose(np.linalg.det(out), 1.0)
+
+
+def test_actions_round_trip_through_the_episode_frame():
+    rng = np.random.default_rng(3)
+    frame = A.EpisodeFrame(0.3, -0.2, 0.7)
+    actions = np.concatenate(
+        [rng.uniform(-1, 1, (30, 3)), random_quats(30, seed=4), rng.uniform(0, 1, (30, 1))], 1
+    )
+    encoded = A.encode_actions(frame, actions)
+    assert encoded.shape == (30, A.ACTION_DIM)
+    assert np.allclose(A.decode_actions(frame, encoded), actions, atol=1e-9)
+    # the base's own position is the origin of the frame, its heading the x axis
+    origin = A.encode_pose(frame, np.array([0.3, -0.2, 0.5, 1, 0, 0, 0]))
+    assert np.allclose(origin[:3], [0, 0, 0.5])
+    ahead = frame.position_out(np.array([1.0, 0.0, 0.0]))
+    assert np.allclose(ahead, [0.3 + np.cos(0.7), -0.2 + np.sin(0.7), 0.0])
+
+
+def test_state_of_the_robot_at_reset_has_its_base_at_the_origin():
+    qpos = np.zeros(11)
+    qpos[:3] = (0.5, 0.1, -0.3)
+    qpos[3:10] = np.arange(1, 8) / 10
+    frame = A.EpisodeFrame.from_qpos(qpos)
+    state = A.robot_state(frame, qpos, np.array([1.0, 0.0, 0.8, 1, 0, 0, 0]), np.array([0.4]))
+    assert state.shape == (A.STATE_DIM,)
+    assert np.allclose(state[10:14], [0.0, 0.0, 1.0, 0.0])  # base x, y, cos, sin of yaw
+    assert state[9] == pytest.approx(0.4) and np.allclose(state[14:], qpos[3:10])
+
+
+def test_action_normalization_maps_the_training_range_onto_minus_one_one():
+    actions = torch.randn(500, A.ACTION_DIM) * 3 + 1
+    offset, scale = action_statistics(actions)
+    normalized = (actions - offset) / scale
+    dims = [0, 1, 2, 9]  # position and gripper; the r6 columns stay as they are
+    assert torch.allclose(normalized[:, dims].min(0).values, torch.full((4,), -1.0))
+    assert torch.allclose(normalized[:, dims].max(0).values, torch.full((4,), 1.0))
+    assert torch.equal(offset[3:9], torch.zeros(6)) and torch.equal(scale[3:9], torch.ones(6))
+
+
+def test_flow_noise_leaves_the_query_grid_and_grows_along_the_flow():
+    flow = torch.rand(256, 8, 100, 2) * 2 - 1
+    generator = torch.Generator().manual_seed(0)
+    noisy = noisy_flow(flow, FlowNoiseConfig(prob=1.0, scale=0.0, offset_std=0.0), generator)
+    assert torch.equal(noisy[:, 0], flow[:, 0])
+    err = (noisy - flow).std(dim=(0, 2, 3))  # per step
+    assert err[1] < err[4] < err[7] and err[7] == pytest.approx(0.08, rel=0.05)
+    same = noisy_flow(flow, FlowNoiseConfig(prob=0.0), torch.Generator().manual_seed(0))
+    assert torch.equal(same, flow)
+
+
+def test_word_ids_pad_and_mark_unknown_words():
+    vocab = ("bin", "in", "put", "the")
+    ids = word_ids("Put the apple in the bin.", vocab)
+    assert ids[:6].tolist() == [4, 5, 1, 3, 5, 2] and not ids[6:].any()
+
+
+@pytest.fixture(scope="module")
+def policy_data(tmp_path_factory):
+    out = tmp_path_factory.mktemp("policy_data")
+    for task in ("CloseDrawer", "StackCup"):
+        write_task_file(out / f"{task}.hdf5", task, 3, R_PX, policy_obs=True)
+    return out
+
+
+def tiny(cond: str, steps: int = 3):
+    cfg = preset("tiny", cond)
+    return replace(cfg, train=replace(cfg.train, steps=steps, batch_size=4))
+
+
+def test_dataset_samples_hold_the_chunk_and_its_padding(policy_data):
+    cfg = tiny("flow")
+    demos = load_policy_demos(policy_data, cfg)
+    ds = PolicyDataset(demos, resolve_config(cfg, demos))
+    assert len(ds) == demos.num_samples == int(demos.num_actions.sum())
+    last = int(demos.num_actions[0]) - 1  # the first demo's last step
+    sample = ds[last]
+    assert sample["actions"].shape == (cfg.chunk, A.ACTION_DIM)
+    assert torch.equal(sample["actions"][0], sample["actions"][-1])  # padded with the last
+    assert sample["head_rgbd_sensor"].shape == (3, 16, 16) and sample["flow"].shape == (8, 100, 2)
+
+
+@pytest.mark.parametrize("cond", ["flow", "goal", "lang"])
+def test_train_policy_writes_a_run_that_predicts_chunks(policy_data, tmp_path, cond):
+    cfg = tiny(cond)
+    summary = train_policy(cfg, policy_data, tmp_path / "run", progress=False)
+    assert summary["step"] == 3 and np.isfinite(summary["loss"])
+    saved = load_config(tmp_path / "run" / "config.json")
+    assert saved.tasks == ("CloseDrawer", "StackCup") and saved.data_image_size == R_PX
+    assert bool(saved.vocabulary) == (cond == "lang")
+    record = json.loads((tmp_path / "run" / "train_data.json").read_text())
+    assert record["samples"] == 6 and record["steps"] > 0
+    with pytest.raises(ValueError, match="another config"):  # a resume must not mix configs
+        train_policy(replace(cfg, chunk=8), policy_data, tmp_path / "run", progress=False)
+
+
+def test_receding_horizon_executes_the_first_actions_of_each_chunk():
+    """act() predicts a chunk, returns its first `execute` actions in order, then predicts
+    again from the observation of that step."""
+    cfg = replace(preset("tiny", "flow"), chunk=6, execute=4)
+    calls = []
+
+    class FakeActor(EpisodeActor):
+        def __init__(self):
+            self.cfg, self.queue, self.call_ms = cfg, __import__("collections").deque(), []
+
+        def predict_chunk(self, obs):
+            calls.append(obs["t"])
+            return np.array([[obs["t"] * 100 + k] * 8 for k in range(cfg.chunk)], dtype=float)
+
+    actor = FakeActor()
+    out = [actor.act({"t": t})[0] for t in range(10)]
+    assert calls == [0, 4, 8]
+    assert out == [0, 1, 2, 3, 400, 401, 402, 403, 800, 801]
+
+
+def test_bad_runs_are_refused_before_any_episode(policy_data, tmp_path):
+    policy_run = tmp_path / "policy"
+    train_policy(tiny("flow", steps=1), policy_data, policy_run, progress=False)
+    with pytest.raises(RunError, match="is not a directory"):
+        check_runs("oracle", tmp_path / "missing")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(RunError, match="has no config.json"):
+        check_runs("oracle", tmp_path / "empty")
+    with pytest.raises(RunError, match="needs a policy trained with --cond goal"):
+        check_runs("dp-goal", policy_run)
+    with pytest.raises(RunError, match="needs --flow-run"):
+        check_runs("faf", policy_run)
+    with pytest.raises(RunError, match="is a policy run, not a flow-generation run"):
+        check_runs("faf", policy_run, policy_run)
+    with pytest.raises(RunError, match="generates no flow"):
+        check_runs("oracle", policy_run, policy_run)
+    cfg, flow_cfg = check_runs("oracle", policy_run)
+    assert cfg.cond == "flow" and flow_cfg is None
+
+
+def test_policy_prediction_is_seeded(policy_data):
+    cfg = tiny("flow")
+    demos = load_policy_demos(policy_data, cfg)
+    cfg = resolve_config(cfg, demos)
+    model = ChunkPolicy(cfg).eval()
+    batch = {k: v[None] for k, v in PolicyDataset(demos, cfg)[5].items() if k != "actions"}
+    a = model.predict(batch, generator=torch.Generator().manual_seed(1))
+    b = model.predict(batch, generator=torch.Generator().manual_seed(1))
+    c = model.predict(batch, generator=torch.Generator().manual_seed(2))
+    assert a.shape == (1, cfg.chunk, A.ACTION_DIM) and torch.equal(a, b) and not torch.equal(a, c)
