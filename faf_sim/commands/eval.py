@@ -66,6 +66,12 @@ def register(subparsers) -> None:
     p.add_argument("--json", required=True, help="output JSON path")
     p.add_argument("--markdown", default=None, help="Markdown table (default: JSON path .md)")
     p.add_argument(
+        "--label",
+        default=None,
+        help="the row's name in eval-table (default: the policy's), e.g. oracle@step1000 for a "
+        "snapshot",
+    )
+    p.add_argument(
         "--video",
         default=None,
         metavar="DIR",
@@ -132,6 +138,7 @@ def run(args: argparse.Namespace) -> int:
     summary = summarize_episodes(episodes, names)
     report: dict[str, Any] = {
         "policy": args.policy,
+        "label": args.label or args.policy,
         **summary,
         "seeds": seeds,
         "seed_start": args.seed_start,
@@ -151,8 +158,9 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=2) + "\n")
-    table = success_table({args.policy: report}, names)
-    title = f"Success rates [%], {args.policy}, seeds {seeds[0]}..{seeds[-1]}"
+    label = args.label or args.policy
+    table = success_table({label: report}, names)
+    title = f"Success rates [%], {label}, seeds {seeds[0]}..{seeds[-1]}"
     if count > 1:
         title += f" (shard {index}/{count}: {len(seeds)} of {args.episodes} per task)"
     markdown = "\n".join(
@@ -163,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
             "",
             "Wilson 95% intervals:",
             "",
-            success_table({args.policy: report}, names, show_ci=True),
+            success_table({label: report}, names, show_ci=True),
             "",
         ]
     )
