@@ -12,7 +12,7 @@ import torch
 
 from faf_sim.agents.flow.synthetic_data import write_task_file
 from faf_sim.agents.policy import actions as A
-from faf_sim.agents.policy.actor import EpisodeActor, RunError, check_runs
+from faf_sim.agents.policy.actor import EpisodeActor, RunError, check_runs, flow_ade_px
 from faf_sim.agents.policy.augment import noisy_flow
 from faf_sim.agents.policy.config import FlowNoiseConfig, load_config, preset
 from faf_sim.agents.policy.dataset import PolicyDataset, load_policy_demos, word_ids
@@ -95,6 +95,19 @@ def test_flow_noise_leaves_the_query_grid_and_grows_along_the_flow():
     assert err[1] < err[4] < err[7] and err[7] == pytest.approx(0.08, rel=0.05)
     same = noisy_flow(flow, FlowNoiseConfig(prob=0.0), torch.Generator().manual_seed(0))
     assert torch.equal(same, flow)
+
+
+def test_conditioning_flow_ade_is_over_the_exact_ee_points_in_pixels_of_256():
+    R = 128.0
+    reference = np.random.default_rng(5).uniform(0, R, (8, 100, 2))
+    is_ee = np.zeros(100, dtype=bool)
+    is_ee[[3, 4]] = True
+    shifted = reference.copy()
+    shifted[:, is_ee, 0] += 1.0  # 1 px of 128 on the EE points
+    shifted[:, ~is_ee] += 50.0  # far off elsewhere: not counted
+    normalized = 2.0 * shifted / R - 1.0
+    assert flow_ade_px(normalized, reference, is_ee, R) == pytest.approx(2.0)
+    assert flow_ade_px(normalized, reference, np.zeros(100, dtype=bool), R) is None
 
 
 def test_word_ids_pad_and_mark_unknown_words():
@@ -192,3 +205,59 @@ def test_policy_prediction_is_seeded(policy_data):
     b = model.predict(batch, generator=torch.Generator().manual_seed(1))
     c = model.predict(batch, generator=torch.Generator().manual_seed(2))
     assert a.shape == (1, cfg.chunk, A.ACTION_DIM) and torch.equal(a, b) and not torch.equal(a, c)
+
+
+@pytest.mark.slow
+def test_a_policy_trained_on_one_demo_replays_its_seed_to_success(tmp_path):
+    """The whole closed loop on the smallest case: one ReachTarget demo (seed 7) collected,
+    a tiny flow-conditioned policy overfit to it with its exact flow, then `faf-sim eval
+    --policy oracle` on the same seed: the robot reaches the target (success from the
+    physical check: the grasp site within 2 cm and 10 deg). ~5 min on 2 cores."""
+    from faf_sim.cli import main
+
+    data = tmp_path / "data"
+    assert main(["collect", "--tasks", "ReachTarget", "--episodes", "1", "--seed-start", "7",
+                 "--out", str(data), "--image-size", "64", "--quiet"]) == 0  # fmt: skip
+    cfg = preset("tiny", "flow")
+    cfg = replace(
+        cfg,
+        flow_noise=replace(cfg.flow_noise, prob=0.0),
+        train=replace(cfg.train, steps=300, batch_size=16, warmup_steps=20, shift_px=0),
+    )
+    train_policy(cfg, data, tmp_path / "run", progress=False)
+    report = tmp_path / "eval.json"
+    assert main(["eval", "--policy", "oracle", "--policy-run", str(tmp_path / "run"),
+                 "--tasks", "ReachTarget", "--episodes", "1", "--seed-start", "7",
+                 "--json", str(report)]) == 0  # fmt: skip
+    episode = json.loads(report.read_text())["episodes"][0]
+    assert episode["success"] and episode["stats"]["flow_ade_px"] in (0.0, None)
+
+
+def test_eval_of_a_tiny_run_writes_a_well_formed_report(policy_data, tmp_path):
+    """`faf-sim eval --policy oracle` of a tiny run on one ReachTarget episode: the report has
+    the episode with its conditioning flow's ADE (0: the Oracle's flow is the reference),
+    the policy's calls and ms, the runs it came from, and the video of the episode."""
+    import imageio.v2 as imageio
+
+    from faf_sim.cli import main
+
+    run = tmp_path / "run"
+    train_policy(tiny("flow", steps=2), policy_data, run, progress=False)
+    report_path, videos = tmp_path / "eval.json", tmp_path / "videos"
+    argv = ["eval", "--policy", "oracle", "--policy-run", str(run), "--tasks", "ReachTarget",
+            "--episodes", "1", "--seed-start", "3", "--json", str(report_path),
+            "--video", str(videos), "--label", "oracle@step2"]  # fmt: skip
+    assert main(argv) == 0
+    report = json.loads(report_path.read_text())
+    assert report["policy"] == "oracle" and report["label"] == "oracle@step2"
+    assert report["runs"]["policy"]["step"] == 2 and "software" in report
+    (episode,) = report["episodes"]
+    assert episode["task"] == "ReachTarget" and episode["seed"] == 3 and not episode["error"]
+    stats = episode["stats"]
+    # 0 for the Oracle's flow where the hand is on the grid at reset; None where it is not
+    assert stats["flow_ade_px"] in (0.0, None) and stats["flow_ms"] is None
+    assert stats["goal_success"]
+    assert stats["policy_calls"] == -(-episode["steps"] // 8) and stats["policy_ms"] > 0
+    frames = imageio.mimread(videos / "ReachTarget_seed3.mp4", memtest=False)
+    assert len(frames) == episode["steps"] + 1 and frames[0].shape == (512, 512, 3)
+    assert "| oracle@step2 |" in report_path.with_suffix(".md").read_text()

@@ -141,7 +141,10 @@ def load_policy(run_dir, device="cpu", use_ema: bool = True) -> tuple[ChunkPolic
 
 def flow_ade_px(flow_norm: np.ndarray, reference_px: np.ndarray, is_ee: np.ndarray, R: float):
     """ADE [px of a 256 px image] of a conditioning flow `(H, N, 2)` (normalized) against the
-    reference `(H, N, 2)` [px of R] over the exact EE points; NaN if no point is on the EE."""
+    reference `(H, N, 2)` [px of R] over the exact EE points; None if no grid point lies on
+    the EE in frame 0 (the hand out of head_fixed's view at reset)."""
+    if not np.any(is_ee):
+        return None
     scale = METRIC_IMAGE_PX / R
     pred = to_pixels(np.asarray(flow_norm, dtype=np.float64), R) * scale
     scores = per_sample_scores(pred[None], reference_px[None] * scale, is_ee[None])
