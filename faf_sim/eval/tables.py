@@ -66,9 +66,15 @@ def success_table(
         rates = [e["success_rate"] for e in entries if e is not None]
         avg = f"{100 * sum(rates) / len(rates):.0f}" if rates else MISSING
         body.append([method, *(_cell(e, show_ci) for e in entries), avg])
+    return markdown_table(header, body)
+
+
+def markdown_table(header: Sequence[str], body: Sequence[Sequence[str]]) -> str:
+    """Markdown of `body` under `header`, padded: the first column left-aligned, the others
+    right-aligned."""
     widths = [max(len(line[i]) for line in [header, *body]) for i in range(len(header))]
 
-    def fmt(cells: list[str]) -> str:
+    def fmt(cells: Sequence[str]) -> str:
         padded = [
             c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(cells, widths))
         ]
@@ -80,3 +86,169 @@ def success_table(
         + "|"
     )
     return "\n".join([fmt(header), rule, *(fmt(line) for line in body)])
+
+
+def _pct(fraction: float | None, digits: int = 0) -> str:
+    if fraction is None or fraction != fraction:  # None or NaN
+        return MISSING
+    return f"{100 * fraction:.{digits}f}"
+
+
+def _ci(ci95: Sequence[float] | None) -> str:
+    return MISSING if ci95 is None else f"{100 * ci95[0]:.0f}-{100 * ci95[1]:.0f}"
+
+
+def _num(value: float | None, digits: int = 1) -> str:
+    return MISSING if value is None else f"{value:.{digits}f}"
+
+
+def pooled_table(rows: Mapping[str, Mapping[str, Any]]) -> str:
+    """Each row's Avg. (mean of its task rates) beside its pooled episodes' rate and Wilson
+    interval (row["pooled"], success_stats.pooled_summary)."""
+    header = ["Row", "Avg. [%]", "pooled", "pooled [%]", "Wilson 95% [%]"]
+    body = []
+    for name, row in rows.items():
+        pooled = row["pooled"]
+        body.append(
+            [
+                name,
+                _pct(row["average_success_rate"]),
+                f"{pooled['successes']}/{pooled['episodes']}",
+                _pct(pooled["success_rate"]),
+                _ci(pooled["ci95"]),
+            ]
+        )
+    return markdown_table(header, body)
+
+
+def cost_table(costs: Mapping[str, Mapping[str, Any]]) -> str:
+    """The conditioning and cost of each row (success_stats.conditioning_cost)."""
+    header = [
+        "Row",
+        "episodes",
+        "flow ADE mean [px]",
+        "flow ADE median [px]",
+        "policy ms/call",
+        "flow ms",
+        "wall s/episode",
+        "raised",
+    ]
+    body = [
+        [
+            name,
+            str(c["episodes"]),
+            _num(c["mean_flow_ade_px"]),
+            _num(c["median_flow_ade_px"]),
+            _num(c["median_policy_ms"], 0),
+            _num(c["median_flow_ms"], 0),
+            _num(c["mean_wall_s"]),
+            str(c["errors"]),
+        ]
+        for name, c in costs.items()
+    ]
+    return markdown_table(header, body)
+
+
+def ade_tables(ade: Mapping[str, Any]) -> str:
+    """Two tables of success_stats.ade_bins: the bins (pooled over rows) and each row's own."""
+    bins = [
+        [
+            b["name"],
+            str(b["episodes"]),
+            str(b["successes"]),
+            _pct(b["success_rate"]),
+            _ci(b["ci95"]),
+            ", ".join(f"{n} {c['successes']}/{c['episodes']}" for n, c in b["by_row"].items())
+            or MISSING,
+        ]
+        for b in ade["bins"]
+    ]
+    rows = [
+        [
+            name,
+            str(r["episodes"]),
+            _num(r["mean_ade_px"]),
+            _num(r["median_ade_px"]),
+            _pct(r["success_rate"]),
+            _ci(r["ci95"]),
+            str(r["no_ade"]),
+        ]
+        for name, r in ade["rows"].items()
+    ]
+    return "\n\n".join(
+        [
+            markdown_table(
+                ["ADE bin [px]", "episodes", "successes", "success [%]", "Wilson 95% [%]", "rows"],
+                bins,
+            ),
+            markdown_table(
+                [
+                    "Row",
+                    "ADE episodes",
+                    "mean ADE [px]",
+                    "median ADE [px]",
+                    "success [%]",
+                    "Wilson 95% [%]",
+                    "no ADE",
+                ],
+                rows,
+            ),
+        ]
+    )
+
+
+def curves_table(curves: Mapping[str, Sequence[Mapping[str, Any]]]) -> str:
+    """Success against the training step (success_stats.training_curves), a line per row."""
+    body = [
+        [
+            policy,
+            point["label"],
+            str(point["step"]),
+            str(len(point["tasks"])),
+            _pct(point["average_success_rate"]),
+            f"{point['pooled']['successes']}/{point['pooled']['episodes']}",
+            _ci(point["pooled"]["ci95"]),
+        ]
+        for policy, points in curves.items()
+        for point in points
+    ]
+    header = ["Policy", "Row", "step", "tasks", "Avg. [%]", "pooled", "Wilson 95% [%]"]
+    return markdown_table(header, body)
+
+
+def targets_lines(targets: Sequence[Mapping[str, Any]]) -> list[str]:
+    """One Markdown bullet per checked target (success_stats.check_targets), met or missed with
+    its numbers; the skipped ones in one last line."""
+    lines, skipped = [], []
+    for t in targets:
+        if t["status"] == "skipped":
+            skipped.append(f"{t['target']} ({'; '.join(t['missing'])})")
+            continue
+        named = {n: n if row == n else f"{n} ({row})" for n, row in t["rows"].items()}
+        values = ", ".join(f"{named[n]} {pct:.1f}%" for n, pct in t["values_pct"].items())
+        extra = ""
+        if "ratio" in t:
+            extra = "; ratio " + ("-" if t["ratio"] is None else f"{t['ratio']:.3f}")
+        elif "difference_points" in t:
+            extra = f"; difference {t['difference_points']:+.1f} points"
+        if not t.get("same_tasks", True):
+            extra += "; over different tasks"
+        lines.append(f"- {t['target']}: **{t['status']}** ({values}{extra})")
+    if skipped:
+        lines.append("- not checked, rows missing: " + "; ".join(skipped))
+    return lines
+
+
+def paper_reference_table(rows: Mapping[str, Mapping[str, Any]]) -> str:
+    """The paper's Table 3 averages (real robot), a line per method, beside the Avg. of the row
+    that stands for it here (success_stats.study_row), if any."""
+    from .success_stats import PAPER_TABLE3_AVG_PCT, study_row
+
+    body = []
+    for policy, (paper_name, avg_pct) in PAPER_TABLE3_AVG_PCT.items():
+        label, _ = study_row(rows, policy)
+        here = MISSING if label is None else _pct(rows[label]["average_success_rate"])
+        name = f"{paper_name} (paper, real robot)"
+        body.append([name, policy, f"{avg_pct:.0f}", label or MISSING, here])
+    header = ["Method", "policy here", "paper Avg. [%]", "row here", "Avg. here [%]"]
+    return markdown_table(header, body)
