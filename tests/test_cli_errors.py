@@ -121,6 +121,10 @@ MISTAKES = [
     ("eval-table {other_json} --json {new}.json", "is not a `faf-sim eval` report"),
     ("eval-table {flow_json} --json {new}.json", "is not a `faf-sim eval` report"),
     ("eval-table {other_json} --json {empty}", "--json {empty}: is a directory"),
+    ("eval-table {other_json} --json {new}.json --png {empty}", "--png {empty}: is a directory"),
+    ("eval-table {other_json} --json {new}.json --ade-png {file}/a.png", "{file} is a file, not"),
+    ("eval-table {other_json} --json {new}.json --curve-png {new}.jpg", "is not a .png file"),
+    ("eval-table {other_json} --json {new}.json --ade-png {new}.png", "is the same file as --png"),
     # eval
     ("eval --policy expert --episodes 0 --json {new}.json", "argument --episodes: 0 is not >="),
     ("eval --policy expert --shard x --json {new}.json", "is not of the form i/n"),

@@ -1,51 +1,95 @@
-"""`faf-sim eval-table` merges reports per policy into one table."""
+"""`faf-sim eval-table`: reports merged per label into one table, its pictures, the success
+against the flow's ADE and the training step, and the closed-loop study's targets. Synthetic
+reports written by hand: no simulation, no torch."""
 
 from __future__ import annotations
 
 import json
+import math
+
+import cv2
+import pytest
 
 from faf_sim.cli import main
+from faf_sim.eval import success_plots as plots
+from faf_sim.eval.success_stats import ade_bins, wilson_interval
+
+
+def episode(task: str, seed: int, ok: bool, ade=None, stats: bool = True, error=None) -> dict:
+    record = {
+        "task": task,
+        "seed": seed,
+        "success": ok,
+        "steps": 10,
+        "sim_s": 1.0,
+        "wall_s": 2.0,
+        "success_step": 10 if ok else None,
+        "error": error,
+    }
+    if stats:
+        record["stats"] = {
+            "flow_ade_px": ade,
+            "flow_ms": None if ade in (None, 0.0) else 30.0,
+            "policy_calls": 9,
+            "policy_ms": 100.0,
+            "goal_success": True,
+        }
+    return record
 
 
 def report(policy: str, task: str, successes: list[bool], seed0: int = 0) -> dict:
-    episodes = [
-        {
-            "task": task,
-            "seed": seed0 + i,
-            "success": ok,
-            "steps": 10,
-            "sim_s": 1.0,
-            "wall_s": 0.1,
-            "success_step": 10 if ok else None,
-            "error": None,
-        }
-        for i, ok in enumerate(successes)
-    ]
+    """A scripted policy's report of an older eval: no label, no stats, no runs."""
+    episodes = [episode(task, seed0 + i, ok, stats=False) for i, ok in enumerate(successes)]
     return {"policy": policy, "tasks": {}, "episodes": episodes, "git_commit": "abc"}
 
 
-def test_merge_two_task_sets_and_two_policies(tmp_path, capsys):
+def learned(policy: str, label: str | None, episodes: list[dict], step: int | None = 1000) -> dict:
+    rep = {"policy": policy, "tasks": {}, "episodes": episodes, "git_commit": "abc"}
+    if label is not None:
+        rep["label"] = label
+    rep["runs"] = {"policy": {"run": f"runs/{label or policy}", "step": step}}
+    return rep
+
+
+def rate_report(policy: str, percent: int, n: int = 20, **kwargs) -> dict:
+    """One task, n episodes, `percent` of them successes."""
+    k = round(percent * n / 100)
+    ade = 0.0 if policy == "oracle" else None if policy.startswith("dp-") else 20.0
+    eps = [episode("PushChair", i, i < k, ade=ade) for i in range(n)]
+    return learned(policy, policy, eps, **kwargs)
+
+
+def write_all(tmp_path, reports: list[dict]) -> list[str]:
     paths = []
-    for i, rep in enumerate(
+    for i, rep in enumerate(reports):
+        path = tmp_path / f"r{i}.json"
+        path.write_text(json.dumps(rep))
+        paths.append(str(path))
+    return paths
+
+
+def eval_table(tmp_path, reports: list[dict], *extra: str) -> dict:
+    out = tmp_path / "table.json"
+    assert main(["eval-table", *write_all(tmp_path, reports), "--json", str(out), *extra]) == 0
+    return json.loads(out.read_text())
+
+
+def test_merge_two_task_sets_and_two_policies(tmp_path, capsys):
+    merged = eval_table(
+        tmp_path,
         [
             report("expert", "PushChair", [True, True, False, True]),
             report("expert", "StackCup", [True, True]),
             report("random", "PushChair", [False, False, False, False]),
-        ]
-    ):
-        path = tmp_path / f"r{i}.json"
-        path.write_text(json.dumps(rep))
-        paths.append(str(path))
-    out = tmp_path / "table.json"
-    assert main(["eval-table", *paths, "--json", str(out)]) == 0
-    merged = json.loads(out.read_text())["policies"]
+        ],
+    )["policies"]
     assert merged["expert"]["tasks"]["PushChair"]["successes"] == 3
     assert merged["expert"]["tasks"]["StackCup"]["success_rate"] == 1.0
     assert merged["random"]["tasks"]["PushChair"]["successes"] == 0
     assert len(merged["expert"]["sources"]) == 2
     text = capsys.readouterr().out
     assert "PushChair" in text and "StackCup" in text and "Avg." in text
-    assert (tmp_path / "table.md").read_text().count("| expert") == 2  # plain and with CIs
+    assert (tmp_path / "table.md").read_text().count("| expert ") == 4  # 2 tables, pooled, cost
 
 
 def test_duplicate_episode_is_refused(tmp_path, capsys):
@@ -53,3 +97,216 @@ def test_duplicate_episode_is_refused(tmp_path, capsys):
     path.write_text(json.dumps(report("expert", "PushChair", [True])))
     assert main(["eval-table", str(path), str(path), "--json", str(tmp_path / "o.json")]) == 2
     assert "more than one report" in capsys.readouterr().err
+
+
+def test_rows_by_label_and_shards_of_one_label_merged(tmp_path):
+    eps = [episode("PushChair", s, s % 2 == 0, ade=0.0) for s in range(4)]
+    reports = [
+        learned("oracle", "oracle@step500", eps, step=500),
+        learned("oracle", "oracle@step1000", eps[:2], step=1000),  # two shards of one label
+        learned("oracle", "oracle@step1000", eps[2:], step=1000),
+        learned("faf", None, [episode("PushChair", 0, True, ade=12.0)]),  # no label: the policy
+        report("expert", "PushChair", [True]),
+    ]
+    result = eval_table(tmp_path, reports)
+    rows = result["policies"]
+    assert list(rows) == ["oracle@step500", "oracle@step1000", "faf", "expert"]
+    assert rows["oracle@step1000"]["tasks"]["PushChair"]["episodes"] == 4
+    assert len(rows["oracle@step1000"]["sources"]) == 2
+    assert rows["oracle@step500"]["policy"] == rows["oracle@step1000"]["policy"] == "oracle"
+    assert rows["oracle@step500"]["pooled"]["successes"] == 2
+    colors = plots.row_colors(rows)
+    assert len(set(colors.values())) == len(rows)  # snapshots get shades, not one colour
+    md = (tmp_path / "table.md").read_text()
+    assert "| oracle@step500 " in md and "| oracle@step1000 " in md
+
+
+def test_shards_of_one_label_at_different_steps_are_refused(tmp_path, capsys):
+    reports = [
+        learned("oracle", None, [episode("PushChair", 0, True, ade=0.0)], step=500),
+        learned("oracle", None, [episode("PushChair", 1, True, ade=0.0)], step=1000),
+    ]
+    paths = write_all(tmp_path, reports)
+    assert main(["eval-table", *paths, "--json", str(tmp_path / "o.json")]) == 2
+    err = capsys.readouterr().err
+    assert "different training steps" in err and "--label" in err
+    assert not list(tmp_path.glob("o*"))
+
+
+def _image(path):
+    image = cv2.imread(str(path))
+    assert image is not None, f"{path} is not an image"
+    return image
+
+
+def test_pictures_exist_at_their_size(tmp_path):
+    reports = [
+        learned("oracle", "oracle@step500", [episode("PushChair", 0, False, ade=0.0)], step=500),
+        learned("oracle", "oracle", [episode("PushChair", 0, True, ade=0.0)], step=900),
+        learned("faf", "faf", [episode("StackCup", 0, True, ade=25.0)]),
+        report("expert", "PushChair", [True, False]),
+    ]
+    result = eval_table(tmp_path, reports, "--png", str(tmp_path / "pics" / "bars.png"))
+    assert _image(tmp_path / "pics" / "bars.png").shape == (
+        plots.BARS_HEIGHT,
+        plots.BARS_WIDTH,
+        3,
+    )
+    assert _image(tmp_path / "table_ade.png").shape == (plots.ADE_HEIGHT, plots.ADE_WIDTH, 3)
+    assert _image(tmp_path / "table_curve.png").shape == (
+        plots.CURVE_HEIGHT,
+        plots.CURVE_WIDTH,
+        3,
+    )
+    assert result["pictures"]["png"] == str(tmp_path / "pics" / "bars.png")
+    assert not (tmp_path / "table.png").exists()
+    md = (tmp_path / "table.md").read_text()
+    assert "pics/bars.png" in md and "table_ade.png" in md and "table_curve.png" in md
+    ratio_line = "FaF / Oracle >= 0.9: **met** (faf 100.0%, oracle 100.0%; ratio 1.000"
+    assert ratio_line + "; over different tasks)" in md  # faf on StackCup, oracle on PushChair
+
+
+def test_ade_bins_count_every_flow_episode_once(tmp_path):
+    faf = [  # (ADE [px], success); 5.0 and 120.0 are lower edges: they open their bins
+        (3.0, True),
+        (5.0, True),
+        (20.0, True),
+        (29.9, False),
+        (120.0, False),
+        (math.nan, True),  # no point on the EE: no ADE, in no bin
+    ]
+    reports = [
+        learned("oracle", "oracle", [episode("PushChair", s, s != 3, ade=0.0) for s in range(4)]),
+        learned(
+            "faf", "faf", [episode("PushChair", s, ok, ade=a) for s, (a, ok) in enumerate(faf)]
+        ),
+        learned("dp-goal", "dp-goal", [episode("PushChair", 0, True, ade=None)]),
+        report("expert", "PushChair", [True, True]),
+    ]
+    ade = eval_table(tmp_path, reports)["ade_bins"]
+    by_name = {b["name"]: b for b in ade["bins"]}
+    assert list(by_name) == ["0-5", "5-15", "15-30", "30-60", "60-120", ">=120"]
+    expected = {  # (episodes, successes)
+        "0-5": (5, 4),  # the oracle's 4 (3 successes) and faf's 3.0 px
+        "5-15": (1, 1),
+        "15-30": (2, 1),
+        "30-60": (0, 0),
+        "60-120": (0, 0),
+        ">=120": (1, 0),
+    }
+    assert {n: (b["episodes"], b["successes"]) for n, b in by_name.items()} == expected
+    assert ade["episodes"] == sum(b["episodes"] for b in ade["bins"]) == 4 + 5
+    assert by_name["0-5"]["by_row"] == {
+        "oracle": {"episodes": 4, "successes": 3},
+        "faf": {"episodes": 1, "successes": 1},
+    }
+    assert by_name["0-5"]["success_rate"] == pytest.approx(0.8)
+    assert by_name["0-5"]["ci95"] == pytest.approx(list(wilson_interval(4, 5)))
+    assert by_name["30-60"]["success_rate"] is None
+    assert set(ade["rows"]) == {"oracle", "faf"}
+    assert ade["rows"]["faf"]["mean_ade_px"] == pytest.approx((3 + 5 + 20 + 29.9 + 120) / 5)
+    assert ade["rows"]["faf"]["no_ade"] == 1
+    assert ade["rows"]["faf"]["success_rate"] == pytest.approx(3 / 5)
+    md = (tmp_path / "table.md").read_text()
+    assert "### Success against the conditioning flow's ADE" in md
+    assert "oracle 3/4, faf 1/1" in md
+
+
+def test_ade_bins_of_no_flow_episode_is_none():
+    assert ade_bins({"expert": [episode("PushChair", 0, True, stats=False)]}) is None
+
+
+def test_curve_only_when_steps_differ(tmp_path):
+    def oracle(label, step):
+        eps = [episode("PushChair", s, s < 2, ade=0.0) for s in range(4)]
+        return learned("oracle", label, eps, step=step)
+
+    same = eval_table(tmp_path, [oracle("a", 1000), oracle("b", 1000)])
+    assert same["curves"] == {} and same["pictures"]["curve_png"] is None
+    assert not (tmp_path / "table_curve.png").exists()
+    assert "training step" not in (tmp_path / "table.md").read_text()
+
+    other = tmp_path / "other"
+    other.mkdir()
+    differ = eval_table(other, [oracle("late", 1500), oracle("early", 500), oracle("mid", 1000)])
+    points = differ["curves"]["oracle"]
+    assert [(p["label"], p["step"]) for p in points] == [
+        ("early", 500),
+        ("mid", 1000),
+        ("late", 1500),
+    ]
+    assert points[0]["pooled"]["ci95"] == pytest.approx(list(wilson_interval(2, 4)))
+    assert (other / "table_curve.png").exists()
+    assert "### Success against the training step" in (other / "table.md").read_text()
+
+
+def _targets(tmp_path, percents: dict[str, int]) -> tuple[dict[str, str], str]:
+    result = eval_table(tmp_path, [rate_report(p, pct) for p, pct in percents.items()])
+    return {t["target"]: t["status"] for t in result["targets"]}, (
+        tmp_path / "table.md"
+    ).read_text()
+
+
+STUDY = {"oracle": 65, "faf": 60, "diffusion": 50, "dp-goal": 30, "dp-lang": 40}
+
+
+def test_targets_all_met(tmp_path):
+    status, md = _targets(tmp_path, STUDY)
+    assert set(status.values()) == {"met"}, status  # Oracle exactly 65: met
+    assert len(status) == 6
+    assert "- Oracle average >= 65%: **met** (oracle 65.0%)" in md
+    assert "- FaF / Oracle >= 0.9: **met** (faf 60.0%, oracle 65.0%; ratio 0.923)" in md
+    paper = [line for line in md.splitlines() if "Track2Act (paper, real robot)" in line]
+    assert [cell.strip() for cell in paper[0].split("|")[2:-1]] == [
+        "diffusion",
+        "48",
+        "diffusion",
+        "50",
+    ]
+
+
+def test_targets_missed(tmp_path):
+    status, md = _targets(tmp_path, {**STUDY, "oracle": 70})  # 60 / 70 = 0.857
+    assert status.pop("FaF / Oracle >= 0.9") == "missed"
+    assert set(status.values()) == {"met"}
+    assert "- FaF / Oracle >= 0.9: **missed** (faf 60.0%, oracle 70.0%; ratio 0.857)" in md
+
+    (tmp_path / "b").mkdir()
+    status, md = _targets(tmp_path / "b", {**STUDY, "dp-goal": 50})
+    assert status["FaF > diffusion > DP-Goal"] == "missed"  # 50 > 50 fails
+    assert status["FaF - DP-Goal >= 15 points"] == "missed"  # +10
+    assert status["FaF > DP-Lang"] == "met"
+    assert "difference +10.0 points" in md
+
+
+def test_targets_of_missing_rows_are_skipped_and_snapshots_stand_for_their_policy(tmp_path):
+    reports = [
+        rate_report("faf", 60),
+        {**rate_report("oracle", 50, step=500), "label": "oracle@step500"},
+        {**rate_report("oracle", 65, step=1000), "label": "oracle@step1000"},
+    ]
+    result = eval_table(tmp_path, reports)
+    targets = {t["target"]: t for t in result["targets"]}
+    assert targets["Oracle average >= 65%"]["status"] == "met"
+    assert targets["Oracle average >= 65%"]["rows"] == {"oracle": "oracle@step1000"}
+    assert targets["FaF > DP-Lang"]["status"] == "skipped"
+    assert targets["FaF > DP-Lang"]["missing"] == ["no dp-lang row"]
+    md = (tmp_path / "table.md").read_text()
+    assert "oracle (oracle@step1000) 65.0%" in md
+    assert "not checked, rows missing: " in md
+
+
+def test_old_scripted_reports_without_label_or_stats_give_a_table(tmp_path, capsys):
+    result = eval_table(
+        tmp_path,
+        [report("expert", "PushChair", [True, False]), report("random", "StackCup", [False])],
+    )
+    assert list(result["policies"]) == ["expert", "random"]
+    assert result["ade_bins"] is None and result["curves"] == {}
+    assert {t["status"] for t in result["targets"]} == {"skipped"}
+    assert result["policies"]["expert"]["cost"]["mean_flow_ade_px"] is None
+    assert _image(tmp_path / "table.png").shape == (plots.BARS_HEIGHT, plots.BARS_WIDTH, 3)
+    assert not (tmp_path / "table_ade.png").exists()
+    out = capsys.readouterr().out
+    assert "### Conditioning and cost" in out and "### Targets" in out
+    assert "| expert |        2 |                  - |" in out
