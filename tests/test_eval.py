@@ -138,11 +138,10 @@ def test_shards_together_equal_the_full_run(tmp_path, expert_report):
 
 # ---------------------------------------------------------------- bad arguments
 def test_unknown_task_exits_2_with_message(tmp_path, capsys):
-    rc = main(
-        ["eval", "--policy", "random", "--tasks", "NoSuchTask", "--json", str(tmp_path / "x")]
-    )
-    assert rc == 2
-    assert "NoSuchTask" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_info:  # checked where --tasks is parsed
+        main(["eval", "--policy", "random", "--tasks", "NoSuchTask", "--json", str(tmp_path / "x")])
+    assert exit_info.value.code == 2
+    assert "unknown task 'NoSuchTask'" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
 
 
@@ -155,7 +154,7 @@ def test_unknown_task_exits_2_with_message(tmp_path, capsys):
         (["--shard", "2/2"], "0 <= i < n"),
         (["--shard", "1-2"], "form i/n"),
         (["--shard", "a/b"], "form i/n"),
-        (["--policy", "oracle"], "invalid choice"),
+        (["--policy", "nosuch"], "invalid choice"),
     ],
 )
 def test_bad_arguments_exit_2(tmp_path, capsys, extra, message):
@@ -170,9 +169,10 @@ def test_all_without_benchmark_tasks_says_so(tmp_path, capsys, monkeypatch):
     import faf_sim.registry as registry
 
     monkeypatch.setattr(registry, "resolve_task_names", lambda spec: [])
-    rc = main(["eval", "--policy", "random", "--tasks", "all", "--json", str(tmp_path / "x")])
-    assert rc == 2
-    assert "no benchmark task is registered" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_info:
+        main(["eval", "--policy", "random", "--tasks", "all", "--json", str(tmp_path / "x")])
+    assert exit_info.value.code == 2
+    assert "'all' names no task (registered: " in capsys.readouterr().err
 
 
 # ---------------------------------------------------------------- table and video
