@@ -104,7 +104,7 @@ def preset(name: str, cond: str = "flow") -> PolicyConfig:
             preset="cpu",
             cond=cond,
             train=TrainConfig(
-                steps=3000, batch_size=64, lr=3e-4, warmup_steps=300, shift_px=3, ckpt_every=250
+                steps=1800, batch_size=64, lr=3e-4, warmup_steps=180, shift_px=3, ckpt_every=200
             ),
         )
     if name == "paper":
