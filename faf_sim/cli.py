@@ -32,6 +32,7 @@ COMMAND_MODULES = (
     "show_flow",
     "flow_report",
     "train_policy",
+    "bench_policy",
 )
 
 

@@ -149,6 +149,10 @@ MISTAKES = [
         "eval --policy oracle --policy-run {policy_run} --flow-run {run} --json {new}.json",
         "generates no flow: leave out --flow-run",
     ),
+    # bench-policy
+    ("bench-policy --repeats 0", "argument --repeats: 0 is not >= 1"),
+    ("bench-policy --ode-steps 0", "argument --ode-steps: 0 is not >= 1"),
+    ("bench-policy --preset big", "argument --preset: invalid choice"),
     # train-policy
     ("train-policy --data {new}/d --out {new}", "--data {new}/d: no such directory"),
     ("train-policy --data {file} --out {new}", "is a file, not a directory"),

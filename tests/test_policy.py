@@ -261,3 +261,12 @@ def test_eval_of_a_tiny_run_writes_a_well_formed_report(policy_data, tmp_path):
     frames = imageio.mimread(videos / "ReachTarget_seed3.mp4", memtest=False)
     assert len(frames) == episode["steps"] + 1 and frames[0].shape == (512, 512, 3)
     assert "| oracle@step2 |" in report_path.with_suffix(".md").read_text()
+
+
+def test_bench_policy_prints_its_figures(capsys):
+    from faf_sim.cli import main
+
+    assert main(["bench-policy", "--preset", "tiny", "--repeats", "1", "--warmup", "0"]) == 0
+    line = json.loads(capsys.readouterr().out)
+    assert line["ode_steps"] == 10 and line["image_px"] == 16
+    assert line["policy_ms"] >= line["trunk_call_ms"] > 0 and line["faf_flow_ms"] > 0
