@@ -22,7 +22,7 @@ CONDITIONS = ("flow", "goal", "lang")
 class PolicyModelConfig:
     """Encoders and DiT trunk."""
 
-    image_size: int = 64  # side of the observation images the encoders see [px]
+    image_size: int = 32  # side of the observation images the encoders see [px]
     cameras: tuple[str, ...] = (C.HEAD_CAMERA, C.HAND_CAMERA)  # O_t; `head_fixed` is an option
     hidden: int = 256  # DiT width d = size of the conditioning vector
     depth: int = 4  # DiT blocks
@@ -103,6 +103,7 @@ def preset(name: str, cond: str = "flow") -> PolicyConfig:
         return PolicyConfig(
             preset="cpu",
             cond=cond,
+            model=PolicyModelConfig(image_size=32),
             train=TrainConfig(
                 steps=1800, batch_size=64, lr=3e-4, warmup_steps=180, shift_px=3, ckpt_every=200
             ),
