@@ -1,7 +1,7 @@
 """Drift and learned feedback gain of Flow as Flow runs (agents/drift.py), on a test set.
 
     python scripts/flow_drift.py --runs runs/faf,runs/faf_k0 --data data/ --test-data data_test/ \
-        --json results/flow_cpu_drift.json
+        --json results/flow_drift/flow_cpu_drift.json
 
 Prints, per run and split, the generated flow's error per step, the one-step error from the
 ground-truth history, and the learned gain at perturbations of 2-60 px (Eq. 4's is k).

@@ -1,7 +1,7 @@
 """Training fit against held-out error of flow-generation runs: is a run over- or underfitting?
 
     python scripts/flow_fit.py --runs runs/faf_long,runs/fm_long --data data/ \
-        --test-data data_test/ --max-samples 96 --json results/flow_cpu_fit.json
+        --test-data data_test/ --max-samples 96 --json results/flow_fit/flow_cpu_fit.json
 
 Scores each run's generated flows (default sampling settings, or `--diffusion-steps` /
 `--fm-steps` to save time: their speed-quality curves are flat from ~10 calls) on

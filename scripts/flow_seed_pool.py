@@ -1,7 +1,8 @@
 """Ablation differences with the training run as the unit, pooled over eval-flow JSONs.
 
-    python scripts/flow_seed_pool.py results/flow_cpu_seeds.json \
-        results/flow_cpu_inview_seeds_all.json --json results/flow_cpu_seed_pool.json
+    python scripts/flow_seed_pool.py results/flow_seeds/flow_cpu_seeds.json \
+        results/flow_inview/flow_cpu_inview_seeds_all.json \
+        --json results/flow_seeds/flow_cpu_seed_pool.json
 
 Each JSON's `seeds` section holds, per method, ADE(method's run of seed s) − ADE(reference's
 run of seed s) on the same test samples (`faf_sim.eval.seed_means`). Those differences, one per

@@ -153,7 +153,7 @@ def test_lr_schedule_and_ema():
         ("fm", 200),
         # The DDPM baseline learns slowly per step. Against the static 63.16 px (raw query
         # coordinates, the presets'): 63.00 px after 200 steps, 63.35 after 400, 61.76 after
-        # 1000. Thin margin; see results/README.md.
+        # 1000. Thin margin; see results/flow_600/README.md.
         ("diffusion", 1000),
     ],
 )

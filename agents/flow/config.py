@@ -54,8 +54,8 @@ class FlowConfig:
     # Fourier bands of the query point in each diffusion token (agents/diffusion.py); 0 = the
     # raw coordinates only. Overfitting 8 synthetic samples (tiny preset; static 63.16 px),
     # 6 bands gave 61.76 px after 300 steps (raw 63.18) but 64.29 after 1000 (raw 61.76): no
-    # steady gain, so the presets keep 0. The 600-step results/flow_cpu_600.json diffusion
-    # run used 6; results/flow_cpu.json's uses 0.
+    # steady gain, so the presets keep 0. The 600-step results/flow_600/flow_cpu_600.json
+    # diffusion run used 6; results/flow/flow_cpu.json's uses 0.
     query_fourier_bands: int = 0
 
 
@@ -100,7 +100,8 @@ def preset(name: str) -> FlowGenConfig:
     `tiny`: 16 px, DiT 256 x 2, for tests."""
     if name == "cpu":
         # shift 4 px of 64: on the 390-demo test set (seeds 1000+) faf's EE ADE went from
-        # 20.3 to 19.4 px in-domain and from 150.1 to 123.1 px zero-shot (results/README.md)
+        # 20.3 to 19.4 px in-domain and from 150.1 to 123.1 px zero-shot
+        # (results/flow_noshift/README.md)
         return FlowGenConfig(preset="cpu", train=TrainConfig(shift_px=4))
     if name == "paper":
         return FlowGenConfig(

@@ -1,20 +1,21 @@
 """`faf-sim eval-flow`: the paper's Table 1/2 (ADE/FDE/LTDR, inference ms) for trained runs.
 
-The committed results (results/flow_cpu.json and .md) come from, with DATA the collected demos
-(seeds from 0) and TEST a test set collected with `--seed-start 1000`:
+The committed results (results/flow/flow_cpu.json and .md) come from, with DATA the collected
+demos (seeds from 0) and TEST a test set collected with `--seed-start 1000`:
 
     for m in faf fm diffusion; do
         faf-sim train-flow --method $m --data DATA --preset cpu --out runs/$m; done
     faf-sim train-flow --method faf --k 0 --data DATA --preset cpu --out runs/faf_k0
     faf-sim train-flow --method faf --sigma0 0 --data DATA --preset cpu --out runs/faf_sigma0
     faf-sim eval-flow --runs runs/faf,runs/fm,runs/diffusion,runs/faf_k0,runs/faf_sigma0 \
-        --data DATA --test-data TEST --json results/flow_cpu.json
+        --data DATA --test-data TEST --json results/flow/flow_cpu.json
 
 Without `--test-data` the in-domain split is DATA's held-out seeds (3 per task at 30 demos);
 with `--validation` it is DATA's validation seeds (another 3 per task), for choosing
 hyperparameters such as `--k` and `--sigma0` without looking at either test split.
 Runs that differ only in `train-flow --seed` are also reported together: their ADE averaged
-over the seeds and paired against faf's (the JSON's `seeds` section; results/flow_cpu_seeds).
+over the seeds and paired against faf's (the JSON's `seeds` section;
+results/flow_seeds/flow_cpu_seeds).
 """
 
 from __future__ import annotations

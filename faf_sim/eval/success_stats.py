@@ -115,7 +115,7 @@ def pooled_summary(entries: Iterable[Mapping[str, Any]]) -> dict[str, Any]:
 
 # Edges [px of a 256 px image] of the bins of success against the conditioning flow's ADE
 # (exact EE region), each bin [lo, hi). 0-5: the oracle's exact flows (0) and flows within a
-# few pixels; 5-15 and 15-30 around Flow as Flow in domain (17.8 px, results/flow_cpu.md);
+# few pixels; 5-15 and 15-30 around Flow as Flow in domain (17.8 px, results/flow/flow_cpu.md);
 # 30-60 flow matching (45 px); 60-120 the zero-shot flows (86-120 px) and diffusion (114 px);
 # >= 120 the static prediction (122 px): a flow no better than not moving at all.
 ADE_BIN_EDGES_PX = (0.0, 5.0, 15.0, 30.0, 60.0, 120.0, math.inf)
