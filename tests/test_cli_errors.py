@@ -166,6 +166,7 @@ MISTAKES = [
     ("train-policy --data {data} --flow-noise-prob 2 --out {new}", "2.0 is not in [0, 1]"),
     ("train-policy --data {data} --steps 5 --snapshot-steps 9 --out {new}", "not in 1..4"),
     ("train-policy --data {data} --out {file}", "--out {file}: is a file, not a directory"),
+    ("train-policy --data {data} --cameras eye --out {new}", "name distinct cameras of"),
     ("train-policy --data {data} --resnet-weights {new}/w.pt --out {new}", "no such file"),
     # bench, bench-flow
     ("bench --steps 0", "argument --steps: 0 is not >= 1"),

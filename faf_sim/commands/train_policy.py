@@ -19,6 +19,19 @@ from faf_sim.commands.errors import (
 )
 
 
+def _policy_cameras(text: str) -> tuple[str, ...]:
+    from faf_sim.robot import constants as C
+
+    cameras = tuple(c.strip() for c in text.split(",") if c.strip())
+    unknown = [c for c in cameras if c not in C.CAMERAS]
+    if not cameras or unknown or len(set(cameras)) < len(cameras):
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: name distinct cameras of {', '.join(C.CAMERAS)}, e.g. "
+            "head_rgbd_sensor,hand_camera"
+        )
+    return cameras
+
+
 def _fraction(text: str) -> float:
     try:
         value = float(text)
@@ -64,6 +77,13 @@ def register(subparsers) -> None:
         default=None,
         help="fraction of samples whose flow gets noise (0: exact flows only)",
     )
+    p.add_argument(
+        "--cameras",
+        type=_policy_cameras,
+        default=None,
+        help="the policy's cameras O_t (default head_rgbd_sensor,hand_camera; head_fixed is an "
+        "option, though the arm covers much of it once the base drives)",
+    )
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--num-workers", type=non_negative_int, default=None)
     p.add_argument(
@@ -101,6 +121,8 @@ def build_config(args: argparse.Namespace):
         cfg = replace(cfg, tasks=tuple(args.tasks))
     if args.flow_noise_prob is not None:
         cfg = replace(cfg, flow_noise=replace(cfg.flow_noise, prob=args.flow_noise_prob))
+    if args.cameras:
+        cfg = replace(cfg, model=replace(cfg.model, cameras=args.cameras))
     if args.resnet_weights:
         cfg = replace(cfg, model=replace(cfg.model, resnet_weights=str(args.resnet_weights)))
     return cfg
