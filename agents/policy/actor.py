@@ -181,9 +181,17 @@ class LearnedPolicy:
 
     def env_kwargs(self) -> dict:
         """obs_mode rgb with the policy's cameras and head_fixed (frame 0 of the flow, the
-        video), at the training data's image size (the goal option renders G at it)."""
-        cameras = tuple(dict.fromkeys((C.FIXED_CAMERA, *self.cfg.model.cameras)))
-        return {"obs_mode": "rgb", "cameras": cameras, "image_size": self.cfg.data_image_size}
+        video), at the training data's image size (the goal option renders G at it), with the
+        gaze and IK feedback the demos were collected with."""
+        cfg = self.cfg
+        cameras = tuple(dict.fromkeys((C.FIXED_CAMERA, *cfg.model.cameras)))
+        return {
+            "obs_mode": "rgb",
+            "cameras": cameras,
+            "image_size": cfg.data_image_size,
+            "gaze": cfg.data_gaze,
+            "ik_feedback": cfg.data_ik_feedback,
+        }
 
     @staticmethod
     def reset_options() -> dict:

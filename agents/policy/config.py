@@ -65,6 +65,10 @@ class PolicyConfig:
     train: TrainConfig = field(default_factory=TrainConfig)
     tasks: tuple[str, ...] = ()  # tasks trained on; () = every task file in the data
     data_image_size: int = 0  # R of the training data's images [px]; set when training starts
+    # the env settings the demos were collected with (faf_sim.envs.base_env), set when training
+    # starts; evaluation makes its envs with them, so the policy acts in the physics it saw
+    data_gaze: bool = True
+    data_ik_feedback: str = "split"
     vocabulary: tuple[str, ...] = ()  # DP-Lang's words, fixed from the training instructions
 
     def __post_init__(self):

@@ -15,6 +15,7 @@ A sample at control step t of a demo is (O_t, s_t, c, a_{t:t+C}):
 from __future__ import annotations
 
 import hashlib
+import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -55,6 +56,19 @@ def word_ids(instruction: str, vocab: tuple[str, ...]) -> np.ndarray:
     return np.array(ids + [PAD] * (MAX_WORDS - len(ids)), dtype=np.int64)
 
 
+def collection_env(f: h5py.File) -> dict:
+    """The gaze and IK-feedback settings a demo file was collected with (its env_args); files
+    from before they existed were collected without gaze, with IK from the measured joints."""
+    try:
+        kwargs = json.loads(f["data"].attrs["env_args"]).get("env_kwargs", {})
+    except (KeyError, ValueError):
+        kwargs = {}
+    return {
+        "gaze": bool(kwargs.get("gaze", False)),
+        "ik_feedback": str(kwargs.get("ik_feedback", "measured")),
+    }
+
+
 def resize_images(images: np.ndarray, size: int) -> np.ndarray:
     """(M, R, R, 3) uint8 -> (M, 3, S, S) uint8 (antialiased bilinear), in chunks."""
     out = np.empty((len(images), 3, size, size), dtype=np.uint8)
@@ -82,6 +96,7 @@ class PolicyDemos:
     goal: np.ndarray  # (D, 3, S, S) uint8
     instruction: list[str]  # (D,)
     image_px: int  # R, the side of the data's images [px]
+    env: dict  # the env settings of the collection: {"gaze", "ik_feedback"}
     task: list[str]  # (D,)
     seed: np.ndarray  # (D,) int64
 
@@ -104,9 +119,10 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
     size = cfg.model.image_size
     cols: dict[str, list] = {k: [] for k in ("state", "actions", "flow", "ee", "goal", "text")}
     images: dict[str, list] = {camera: [] for camera in cfg.model.cameras}
-    task_of, seed_of, num_actions, sizes = [], [], [], set()
+    task_of, seed_of, num_actions, sizes, envs = [], [], [], set(), {}
     for task in tasks:
         with h5py.File(files[task], "r") as f:
+            envs[task] = collection_env(f)
             names = sorted(f["data"].keys(), key=lambda name: int(name.split("_")[-1]))
             if split is not None:
                 if split not in f.get("mask", {}):
@@ -142,6 +158,8 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
         raise DataError(f"{data_dir} has no demos for tasks {list(tasks)}")
     if len(sizes) > 1:
         raise DataError(f"{data_dir} mixes image sizes {sorted(sizes)}: collect one size")
+    if len({json.dumps(e, sort_keys=True) for e in envs.values()}) > 1:
+        raise DataError(f"{data_dir} mixes env settings across tasks: {envs}")
     frames = np.array([len(s) for s in cols["state"]])
     counts = np.array(num_actions)
     return PolicyDemos(
@@ -156,6 +174,7 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
         goal=np.stack(cols["goal"]),
         instruction=cols["text"],
         image_px=sizes.pop(),
+        env=next(iter(envs.values())),
         task=task_of,
         seed=np.array(seed_of, dtype=np.int64),
     )

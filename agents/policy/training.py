@@ -25,7 +25,12 @@ def resolve_config(cfg: PolicyConfig, demos) -> PolicyConfig:
     tasks = cfg.tasks or tuple(dict.fromkeys(demos.task))
     words = cfg.vocabulary or (vocabulary(demos.instruction) if cfg.cond == "lang" else ())
     return replace(
-        cfg, tasks=tuple(tasks), vocabulary=tuple(words), data_image_size=demos.image_px
+        cfg,
+        tasks=tuple(tasks),
+        vocabulary=tuple(words),
+        data_image_size=demos.image_px,
+        data_gaze=demos.env["gaze"],
+        data_ik_feedback=demos.env["ik_feedback"],
     )
 
 
