@@ -193,6 +193,19 @@ def test_bad_runs_are_refused_before_any_episode(policy_data, tmp_path):
         check_runs("oracle", policy_run, policy_run)
     cfg, flow_cfg = check_runs("oracle", policy_run)
     assert cfg.cond == "flow" and flow_cfg is None
+    # a flow run trained on images of another size than the policy's demos
+    from faf_sim.agents.flow.config import preset as flow_preset
+    from faf_sim.agents.flow.training import train_flow
+
+    other = tmp_path / "other_data"
+    other.mkdir()
+    write_task_file(other / "CloseDrawer.hdf5", "CloseDrawer", 4, 2 * R_PX)
+    flow_cfg = flow_preset("tiny")
+    flow_cfg = replace(flow_cfg, train=replace(flow_cfg.train, steps=1), data=replace(
+        flow_cfg.data, zero_shot_tasks=()))  # fmt: skip
+    train_flow(flow_cfg, other, tmp_path / "flow64", progress=False)
+    with pytest.raises(RunError, match="trained on images of \\[64\\] px"):
+        check_runs("faf", policy_run, tmp_path / "flow64")
 
 
 def test_policy_prediction_is_seeded(policy_data):

@@ -22,5 +22,8 @@ def demos_digest(demos: FlowDemos) -> str:
 
 
 def data_record(data_dir: str | Path, demos: FlowDemos) -> dict:
-    """The training-data record of `demos` (the training split loaded from `data_dir`)."""
-    return make_record(data_dir, demos.task, demos.seed.tolist(), demos_digest(demos))
+    """The training-data record of `demos` (the training split loaded from `data_dir`), with
+    the side of its images [px] (a policy that conditions on this run's flows must see the
+    same size of I and G)."""
+    record = make_record(data_dir, demos.task, demos.seed.tolist(), demos_digest(demos))
+    return {**record, "image_px": sorted({int(px) for px in demos.image_px.tolist()})}

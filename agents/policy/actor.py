@@ -25,6 +25,7 @@ from faf_sim.eval.flow_metrics import per_sample_scores
 from faf_sim.robot import constants as C
 
 from ..common.checkpoint import CHECKPOINT_NAME, CONFIG_NAME, load_checkpoint
+from ..common.data_record import read_record
 from ..flow.config import load_config as load_flow_config
 from ..flow.dataset import flow_inputs, to_normalized, to_pixels
 from ..flow.models import load_run as load_flow_run
@@ -111,12 +112,18 @@ def check_runs(method: str, policy_run, flow_run=None) -> tuple[PolicyConfig, ob
             f"N={flow_cfg.flow.num_points}; the policy was trained on H={cfg.horizon}, "
             f"N={cfg.num_points}"
         )
+    sizes = (read_record(flow_run) or {}).get("image_px")  # None: a run from before records had it
+    if sizes and sizes != [cfg.data_image_size]:
+        raise RunError(
+            f"--flow-run {flow_run} was trained on images of {sizes} px; the policy's demos (and "
+            f"so the episodes' I and G) are {cfg.data_image_size} px: train both on one dataset"
+        )
     return cfg, flow_cfg
 
 
 def run_summary(run_dir) -> dict:
     """What a success table says of a run: its path, kind, step, config and training data."""
-    from ..common.data_record import read_record, summary
+    from ..common.data_record import summary
 
     path = Path(run_dir)
     state = load_checkpoint(path)
