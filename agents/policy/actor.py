@@ -22,7 +22,6 @@ import numpy as np
 import torch
 
 from faf_sim.eval.flow_metrics import per_sample_scores
-from faf_sim.robot import constants as C
 
 from ..common.checkpoint import CHECKPOINT_NAME, CONFIG_NAME, load_checkpoint
 from ..common.data_record import read_record
@@ -187,14 +186,13 @@ class LearnedPolicy:
             self.flow_model, _ = load_flow_run(flow_run, device)
 
     def env_kwargs(self) -> dict:
-        """obs_mode rgb with the policy's cameras and head_fixed (frame 0 of the flow, the
-        video), at the training data's image size (the goal option renders G at it), with the
-        gaze and IK feedback the demos were collected with."""
+        """obs_mode rgb with the policy's cameras only (the goal option gives I and G), at the
+        training data's image size (the goal option renders them at it), with the gaze and IK
+        feedback the demos were collected with."""
         cfg = self.cfg
-        cameras = tuple(dict.fromkeys((C.FIXED_CAMERA, *cfg.model.cameras)))
         return {
             "obs_mode": "rgb",
-            "cameras": cameras,
+            "cameras": tuple(cfg.model.cameras),
             "image_size": cfg.data_image_size,
             "gaze": cfg.data_gaze,
             "ik_feedback": cfg.data_ik_feedback,
@@ -222,7 +220,7 @@ class EpisodeActor:
         R = float(info["goal_rgb"].shape[0])
         self.reference_flow_px = np.asarray(info["goal_flow"], dtype=np.float64)  # (H, N, 2)
         self.point_is_ee = np.asarray(info["goal_point_is_ee"], dtype=bool)
-        self._first_frame = np.asarray(obs[f"{C.FIXED_CAMERA}_rgb"])
+        self._first_frame = np.asarray(info["goal_initial_rgb"])
         self._goal_frame = np.asarray(info["goal_rgb"])
         self._instruction = str(info.get("instruction", ""))
         self._condition_panel = None
@@ -246,7 +244,7 @@ class EpisodeActor:
             flow = to_normalized(torch.from_numpy(self.reference_flow_px).float(), R)
             return {"flow": flow[None].to(self.device), "point_is_ee": is_ee}
         batch = flow_inputs(
-            obs[f"{C.FIXED_CAMERA}_rgb"],
+            info["goal_initial_rgb"],
             info["goal_ee_mask"],
             info["goal_rgb"],
             np.asarray(info["goal_tracks"][0]),

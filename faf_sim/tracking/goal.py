@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from faf_sim.robot import constants as C
 from faf_sim.tracking.episode import RecordConfig, record_expert_episode
 from faf_sim.tracking.tracker import TrackConfig
 
@@ -49,7 +50,8 @@ def goal_specification(
 ) -> dict[str, Any]:
     """The goal of `env`'s current episode (call right after its reset with `seed`).
 
-    Returns `goal_rgb` (R, R, 3) uint8 (R = env.image_size), `goal_success` (bool; False when
+    Returns `goal_rgb` (R, R, 3) uint8 (R = env.image_size), `goal_initial_rgb` (the head_fixed
+    frame I at reset, the same R), `goal_success` (bool; False when
     the expert failed, and then the arrays hold the last frame), `goal_success_step`,
     `goal_tracks` (T+1, N, 2) float32 [px], `goal_visible` (T+1, N), `goal_query_uv` (N, 2),
     `goal_point_is_ee` (N,), `goal_ee_mask` (R, R) and `goal_flow` (H=8, N, 2): the tracks at
@@ -63,7 +65,14 @@ def goal_specification(
     env = env.unwrapped
     if config is None:
         grid = int((options or {}).get("goal_grid_size", TrackConfig().grid_size))
-        config = RecordConfig(image_size=env.image_size, track=TrackConfig(grid_size=grid))
+        # head_fixed alone: G and the tracks are all the goal needs (the tracks' positions do
+        # not depend on what else is rendered), and the other cameras would cost two renders
+        # a step of an expert episode at every reset
+        config = RecordConfig(
+            image_size=env.image_size,
+            cameras=(C.FIXED_CAMERA,),
+            track=TrackConfig(grid_size=grid),
+        )
     if max_steps is None:
         info = tasks().get(getattr(env, "task_name", ""), None)
         max_steps = info.max_episode_steps if info is not None else 200
@@ -77,6 +86,7 @@ def goal_specification(
     step = episode.success_step if episode.success else len(a["flow/tracks"]) - 1
     return {
         "goal_rgb": a["obs/head_fixed_rgb"][step].copy(),
+        "goal_initial_rgb": a["obs/head_fixed_rgb"][0].copy(),
         "goal_success": bool(episode.success),
         "goal_success_step": int(step),
         "goal_tracks": a["flow/tracks"],
