@@ -45,7 +45,8 @@ fi
 
 if [[ $STAGE == all || $STAGE == eval ]]; then
   mkdir -p "$OUT"
-  run() { faf-sim eval --tasks all $REPORT_SEEDS --workers "$WORKERS" "$@"; }
+  # each episode's goal (an expert run on a twin) is computed once and reused by every method
+  run() { faf-sim eval --tasks all $REPORT_SEEDS --workers "$WORKERS" --goal-cache "$RUNS/goals" "$@"; }
   run --policy oracle --policy-run "$RUNS/policy_flow" --json "$OUT/oracle.json"
   run --policy faf --policy-run "$RUNS/policy_flow" --flow-run "$RUNS/flow_faf" \
     --json "$OUT/faf.json"
@@ -57,11 +58,11 @@ if [[ $STAGE == all || $STAGE == eval ]]; then
   run --policy dp-lang --policy-run "$RUNS/policy_lang" --json "$OUT/dp-lang.json"
   # does more training still help? the Oracle at three steps of the same run
   for step in 600 1200; do
-    faf-sim eval --tasks all $VALID_SEEDS --workers "$WORKERS" --policy oracle \
+    faf-sim eval --tasks all $VALID_SEEDS --workers "$WORKERS" --goal-cache "$RUNS/goals" --policy oracle \
       --policy-run "$RUNS/policy_flow/snapshots/policy_flow_step$step" --label "oracle@step$step" \
       --json "$OUT/valid_oracle_step$step.json"
   done
-  faf-sim eval --tasks all $VALID_SEEDS --workers "$WORKERS" --policy oracle \
+  faf-sim eval --tasks all $VALID_SEEDS --workers "$WORKERS" --goal-cache "$RUNS/goals" --policy oracle \
     --policy-run "$RUNS/policy_flow" --label oracle@step1800 --json "$OUT/valid_oracle_step1800.json"
 fi
 

@@ -132,6 +132,10 @@ MISTAKES = [
     ("eval --policy expert --json {empty}", "--json {empty}: is a directory"),
     ("eval --policy expert --policy-run {policy_run} --json {new}.json", "takes no --policy-run"),
     ("eval --policy oracle --json {new}.json", "--policy oracle needs --policy-run RUN"),
+    (
+        "eval --policy oracle --policy-run {policy_run} --goal-cache {file} --json {new}.json",
+        "--goal-cache {file}: is a file",
+    ),
     ("eval --policy oracle --policy-run {new}/r --json {new}.json", "no such run directory"),
     ("eval --policy oracle --policy-run {empty} --json {new}.json", "has no config.json and no"),
     ("eval --policy oracle --policy-run {run} --json {new}.json", "is a flow-generation run"),

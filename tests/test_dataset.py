@@ -92,6 +92,23 @@ def test_goal_option_restores_state_and_matches_the_demo(demo_file):
     assert plain.keys() <= info.keys()
 
 
+def test_goal_cache_gives_the_goal_it_kept(demo_file, tmp_path):
+    """A goal kept with `goal_cache` is the computed one, array for array, and a reset of
+    another seed does not pick it up."""
+    with DemoReader(demo_file) as reader:
+        seed = int(reader.attrs(0)["seed"])
+    env = gym.make("faf_sim/ReachTarget-v0", image_size=R_PX).unwrapped
+    options = {"goal": True, "goal_cache": str(tmp_path / "goals")}
+    _, computed = env.reset(seed=seed, options=options)
+    assert len(list((tmp_path / "goals").glob("*.npz"))) == 1
+    _, kept = env.reset(seed=seed, options=options)
+    goal_keys = [k for k in computed if k.startswith("goal_")]
+    for key in goal_keys:
+        assert np.array_equal(np.asarray(kept[key]), np.asarray(computed[key])), key
+    env.reset(seed=seed + 1, options=options)
+    assert len(list((tmp_path / "goals").glob("*.npz"))) == 2
+
+
 def test_reader_and_torch_datasets(demo_file):
     with DemoReader(demo_file) as reader:
         clip = reader.flow_clip("demo_0", horizon=8)

@@ -173,8 +173,15 @@ class LearnedPolicy:
     one episode. `env_kwargs()` / `reset_options()` say how the env must be made and reset."""
 
     def __init__(
-        self, method: str, policy_run, flow_run=None, device: str = "cpu", threads=None
+        self,
+        method: str,
+        policy_run,
+        flow_run=None,
+        device: str = "cpu",
+        threads=None,
+        goal_cache=None,
     ):
+        self.goal_cache = None if goal_cache is None else str(goal_cache)
         if threads:
             torch.set_num_threads(int(threads))
         self.method = method
@@ -198,9 +205,13 @@ class LearnedPolicy:
             "ik_feedback": cfg.data_ik_feedback,
         }
 
-    @staticmethod
-    def reset_options() -> dict:
-        return {"goal": True}
+    def reset_options(self) -> dict:
+        """The goal option: G and the reference flow of the episode's initial scene
+        (faf_sim.tracking.goal), from `goal_cache` where an earlier run computed them."""
+        options = {"goal": True}
+        if self.goal_cache:
+            options["goal_cache"] = self.goal_cache
+        return options
 
     def episode(self, env, seed: int, obs: dict, info: dict) -> EpisodeActor:
         return EpisodeActor(self, env, seed, obs, info)

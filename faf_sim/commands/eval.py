@@ -12,6 +12,7 @@ from typing import Any
 
 from faf_sim.commands.errors import (
     UserError,
+    output_dir,
     output_file,
     positive_int,
     require_run_dir,
@@ -43,6 +44,13 @@ def register(subparsers) -> None:
         default=None,
         metavar="RUN",
         help="faf, fm, diffusion: the train-flow run that generates each episode's flow",
+    )
+    p.add_argument(
+        "--goal-cache",
+        default=None,
+        metavar="DIR",
+        help="learned policies: keep each episode's goal (G, the reference flow: an expert run "
+        "on a twin) here and reuse it in later evals of the same seeds",
     )
     p.add_argument(
         "--threads",
@@ -104,7 +112,9 @@ def policy_request(args: argparse.Namespace):
     except RunError as err:
         raise UserError(str(err)) from None
     threads = args.threads or max(1, (os.cpu_count() or 1) // args.workers)
-    request = PolicyRequest(args.policy, args.policy_run, args.flow_run, threads)
+    if args.goal_cache:
+        output_dir(Path(args.goal_cache), "--goal-cache")
+    request = PolicyRequest(args.policy, args.policy_run, args.flow_run, threads, args.goal_cache)
     runs = {"policy": run_summary(args.policy_run)}
     if args.flow_run:
         runs["flow"] = run_summary(args.flow_run)

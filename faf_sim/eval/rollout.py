@@ -79,6 +79,7 @@ class PolicyRequest:
     policy_run: str | None = None  # the Action Generation module's run (learned policies)
     flow_run: str | None = None  # the Flow Generation run (faf, fm, diffusion)
     threads: int | None = None  # torch CPU threads of a learned policy (None: torch's default)
+    goal_cache: str | None = None  # directory of goals kept for other runs on the same seeds
 
 
 def _learned(request: PolicyRequest) -> PolicySource:
@@ -88,7 +89,11 @@ def _learned(request: PolicyRequest) -> PolicySource:
     if request.policy_run is None:
         raise ValueError(f"--policy {request.name} needs --policy-run")
     return LearnedPolicy(
-        request.name, request.policy_run, request.flow_run, threads=request.threads
+        request.name,
+        request.policy_run,
+        request.flow_run,
+        threads=request.threads,
+        goal_cache=request.goal_cache,
     )
 
 

@@ -77,14 +77,19 @@ def goal_specification(
         info = tasks().get(getattr(env, "task_name", ""), None)
         max_steps = info.max_episode_steps if info is not None else 200
     state = env.get_state()
+    cache_dir = (options or {}).get("goal_cache")
+    if cache_dir:
+        cached = GoalCache(cache_dir).load(env, seed, state, config, max_steps)
+        if cached is not None:
+            return cached
     twin = _twin(env)
-    twin_options = {k: v for k, v in (options or {}).items() if k != "goal"}
+    twin_options = {k: v for k, v in (options or {}).items() if k not in ("goal", "goal_cache")}
     twin.reset(seed=seed, options=twin_options)
     twin.set_state(state)
     episode = record_expert_episode(twin, seed, config, max_steps, reset=False, keep_failed=True)
     a = episode.arrays
     step = episode.success_step if episode.success else len(a["flow/tracks"]) - 1
-    return {
+    goal = {
         "goal_rgb": a["obs/head_fixed_rgb"][step].copy(),
         "goal_initial_rgb": a["obs/head_fixed_rgb"][0].copy(),
         "goal_success": bool(episode.success),
@@ -97,6 +102,72 @@ def goal_specification(
         "goal_flow": a["flow/tracks"][frame_indices(0, step, 8)],
         "goal_actions": a["actions"],
     }
+    if cache_dir:
+        GoalCache(cache_dir).save(env, seed, state, config, max_steps, goal)
+    return goal
+
+
+class GoalCache:
+    """Goals kept on disk (`reset(options={"goal": True, "goal_cache": DIR})`), so that methods
+    evaluated on the same seeds run each expert twin once: one `.npz` per goal, named by the
+    SHA-256 of everything the goal depends on (the task, seed, the env's exact state after
+    reset, its image size, gaze and IK settings, the recording config, the step limit, the
+    MuJoCo version and faf-sim's commit). Writes are atomic; an unreadable entry is
+    recomputed."""
+
+    def __init__(self, directory):
+        from pathlib import Path
+
+        self.directory = Path(directory)
+
+    def key(self, env, seed, state, config, max_steps) -> str:
+        import dataclasses
+        import hashlib
+        import json
+
+        import mujoco
+
+        from faf_sim.eval.provenance import git_commit
+
+        h = hashlib.sha256(np.ascontiguousarray(state).tobytes())
+        settings = {
+            "task": getattr(env, "task_name", type(env).__name__),
+            "seed": int(seed),
+            "image_size": env.image_size,
+            "gaze": env.gaze,
+            "ik_feedback": env.ik_feedback,
+            "config": dataclasses.asdict(config),
+            "max_steps": max_steps,
+            "mujoco": mujoco.__version__,
+            "commit": git_commit(mark_dirty=True),
+        }
+        h.update(json.dumps(settings, sort_keys=True, default=str).encode())
+        return h.hexdigest()
+
+    def path(self, *args):
+        return self.directory / f"{self.key(*args)}.npz"
+
+    def load(self, env, seed, state, config, max_steps) -> dict | None:
+        path = self.path(env, seed, state, config, max_steps)
+        if not path.exists():
+            return None
+        try:
+            with np.load(path) as f:
+                goal = {name: f[name] for name in f.files}
+        except (OSError, ValueError):
+            return None
+        goal["goal_success"] = bool(goal["goal_success"])
+        goal["goal_success_step"] = int(goal["goal_success_step"])
+        return goal
+
+    def save(self, env, seed, state, config, max_steps, goal: dict) -> None:
+        import os
+
+        self.directory.mkdir(parents=True, exist_ok=True)
+        path = self.path(env, seed, state, config, max_steps)
+        tmp = path.with_name(path.name + f".{os.getpid()}.tmp.npz")
+        np.savez(tmp, **goal)
+        os.replace(tmp, path)
 
 
 def same_state(a: np.ndarray, b: np.ndarray) -> bool:
