@@ -107,13 +107,38 @@ def goal_specification(
     return goal
 
 
+_SOURCE_DIGEST: list[str] = []
+
+
+def episode_source_digest() -> str:
+    """SHA-256 of the code and assets an expert episode runs on (computed once a process)."""
+    if not _SOURCE_DIGEST:
+        import hashlib
+        from pathlib import Path
+
+        import faf_sim
+        import faf_sim.tasks
+        from faf_sim.scene.assets import asset_path
+
+        root = Path(faf_sim.__file__).resolve().parent
+        parts = [root / d for d in ("envs", "control", "tracking", "robot", "scene", "cameras")]
+        parts += [Path(faf_sim.tasks.__file__).resolve().parent, Path(asset_path("hsr")).parent]
+        h = hashlib.sha256()
+        for part in parts:
+            for path in sorted(p for p in part.rglob("*") if p.suffix in (".py", ".xml")):
+                h.update(path.name.encode() + path.read_bytes())
+        _SOURCE_DIGEST.append(h.hexdigest())
+    return _SOURCE_DIGEST[0]
+
+
 class GoalCache:
     """Goals kept on disk (`reset(options={"goal": True, "goal_cache": DIR})`), so that methods
     evaluated on the same seeds run each expert twin once: one `.npz` per goal, named by the
     SHA-256 of everything the goal depends on (the task, seed, the env's exact state after
     reset, its image size, gaze and IK settings, the recording config, the step limit, the
-    MuJoCo version and faf-sim's commit). Writes are atomic; an unreadable entry is
-    recomputed."""
+    MuJoCo version and the source of everything that makes an expert episode: the envs,
+    control, tracking, robot, scene and camera code, the tasks and the assets). Writes are
+    atomic; an unreadable entry is recomputed."""
 
     def __init__(self, directory):
         from pathlib import Path
@@ -127,8 +152,6 @@ class GoalCache:
 
         import mujoco
 
-        from faf_sim.eval.provenance import git_commit
-
         h = hashlib.sha256(np.ascontiguousarray(state).tobytes())
         settings = {
             "task": getattr(env, "task_name", type(env).__name__),
@@ -139,7 +162,7 @@ class GoalCache:
             "config": dataclasses.asdict(config),
             "max_steps": max_steps,
             "mujoco": mujoco.__version__,
-            "commit": git_commit(mark_dirty=True),
+            "source": episode_source_digest(),
         }
         h.update(json.dumps(settings, sort_keys=True, default=str).encode())
         return h.hexdigest()
