@@ -9,15 +9,16 @@ from faf_sim.commands.errors import (
     UserError,
     check_device,
     data_spec,
-    existing_file,
     non_negative_float,
     non_negative_int,
     output_dir,
-    positive_float,
-    positive_int,
-    positive_int_list,
     read_json,
     require_demo_dir,
+)
+from faf_sim.commands.training_args import (
+    add_training_arguments,
+    check_snapshot_steps,
+    train_overrides,
 )
 
 
@@ -49,44 +50,13 @@ def register(subparsers) -> None:
     )
     p.add_argument("--preset", choices=("cpu", "paper", "tiny"), default="cpu", help="tiny: tests")
     p.add_argument("--out", required=True, help="run directory (config, checkpoint, loss.csv)")
-    p.add_argument("--steps", type=positive_int, default=None, help="override the preset's steps")
-    p.add_argument(
-        "--batch-size", type=positive_int, default=None, help="override the global batch"
-    )
-    p.add_argument(
-        "--lr", type=positive_float, default=None, help="override the peak learning rate"
-    )
-    p.add_argument("--warmup-steps", type=non_negative_int, default=None)
-    p.add_argument(
-        "--shift-px",
-        type=non_negative_int,
-        default=None,
-        help="random-shift augmentation [model px]",
-    )
-    p.add_argument("--seed", type=non_negative_int, default=None)
-    p.add_argument("--num-workers", type=non_negative_int, default=None)
     p.add_argument(
         "--zero-shot-tasks",
         type=held_out_tasks,
         default=None,
         help='comma list of held-out tasks ("": none)',
     )
-    p.add_argument(
-        "--resnet-weights",
-        type=existing_file,
-        default=None,
-        help="local ResNet-18 state dict to load",
-    )
-    p.add_argument("--device", default=None, help="default: cuda if available, else cpu")
-    p.add_argument("--threads", type=positive_int, default=None, help="torch CPU threads")
-    p.add_argument(
-        "--snapshot-steps",
-        type=positive_int_list,
-        default=(),
-        help="comma list of steps at which to keep the run as it is then, in OUT/snapshots/ "
-        "(a learning curve from one run: eval-flow scores each like a run)",
-    )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_training_arguments(p, "a learning curve from one run: eval-flow scores each like a run")
     p.set_defaults(func=run)
 
 
@@ -102,16 +72,8 @@ def build_config(args: argparse.Namespace):
         sigma0=args.sigma0,
         query_fourier_bands=args.query_fourier_bands,
     )
-    train_overrides = {
-        "steps": args.steps,
-        "batch_size": args.batch_size,
-        "lr": args.lr,
-        "warmup_steps": args.warmup_steps,
-        "seed": args.seed,
-        "num_workers": args.num_workers,
-        "shift_px": args.shift_px,
-    }
-    train = replace(cfg.train, **{k: v for k, v in train_overrides.items() if v is not None})
+    overrides = train_overrides(args)
+    train = replace(cfg.train, **{k: v for k, v in overrides.items() if v is not None})
     cfg = replace(cfg, train=train)
     if args.zero_shot_tasks is not None:
         cfg = replace(cfg, data=replace(cfg.data, zero_shot_tasks=tuple(args.zero_shot_tasks)))
@@ -138,13 +100,7 @@ def check_inputs(args: argparse.Namespace, cfg, data_dir: Path) -> None:
     """UserError, before anything is written, for --snapshot-steps outside the run, --data
     that is no demo directory or leaves nothing to train on, and an --out that holds
     something else than this run (other files, or a run of another config)."""
-    steps = cfg.train.steps
-    outside = [s for s in args.snapshot_steps if s >= steps]
-    if outside:
-        raise UserError(
-            f"--snapshot-steps {','.join(map(str, outside))}: not in 1..{steps - 1} (step "
-            f"{steps}, the last, is the run itself)"
-        )
+    check_snapshot_steps(args, cfg.train.steps)
     files = require_demo_dir(data_dir, "--data")
     held_out = set(cfg.data.zero_shot_tasks)
     if all(f.stem in held_out for f in files):

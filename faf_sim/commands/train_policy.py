@@ -8,14 +8,14 @@ from pathlib import Path
 from faf_sim.commands.errors import (
     UserError,
     check_device,
-    existing_file,
-    non_negative_int,
     output_dir,
-    positive_float,
-    positive_int,
-    positive_int_list,
     require_demo_dir,
     task_list,
+)
+from faf_sim.commands.training_args import (
+    add_training_arguments,
+    check_snapshot_steps,
+    train_overrides,
 )
 
 
@@ -46,8 +46,9 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "train-policy",
         help="train a DiT policy conditioned on flows, goal images or instructions",
-        description="Train one multi-task policy over the tasks of --data (demos collected with "
-        "--cameras head_fixed,hand_camera,head_rgbd_sensor). --cond flow trains on each demo's "
+        description="Train one multi-task policy over the tasks of --data (demos of faf-sim "
+        "collect, whose default cameras include the policy's head_rgbd_sensor and hand_camera). "
+        "--cond flow trains on each demo's "
         "exact flow, with noise on it so that generated flows are tolerated (the config's "
         "flow_noise); goal on the goal frame G (DP-Goal); lang on the instruction (DP-Lang). "
         "Re-running with the same --out resumes from its checkpoint; works under torchrun.",
@@ -62,15 +63,6 @@ def register(subparsers) -> None:
     p.add_argument(
         "--split", default=None, help="train only on this mask/ split (default: every demo)"
     )
-    p.add_argument("--steps", type=positive_int, default=None, help="override the preset's steps")
-    p.add_argument(
-        "--batch-size", type=positive_int, default=None, help="override the global batch"
-    )
-    p.add_argument("--lr", type=positive_float, default=None, help="override the peak lr")
-    p.add_argument("--warmup-steps", type=non_negative_int, default=None)
-    p.add_argument(
-        "--shift-px", type=non_negative_int, default=None, help="random shift of O_t [model px]"
-    )
     p.add_argument(
         "--flow-noise-prob",
         type=_fraction,
@@ -84,21 +76,7 @@ def register(subparsers) -> None:
         help="the policy's cameras O_t (default head_rgbd_sensor,hand_camera; head_fixed is an "
         "option, though the arm covers much of it once the base drives)",
     )
-    p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--num-workers", type=non_negative_int, default=None)
-    p.add_argument(
-        "--resnet-weights", type=existing_file, default=None, help="local ResNet-18 state dict"
-    )
-    p.add_argument("--device", default=None, help="default: cuda if available, else cpu")
-    p.add_argument("--threads", type=positive_int, default=None, help="torch CPU threads")
-    p.add_argument(
-        "--snapshot-steps",
-        type=positive_int_list,
-        default=(),
-        help="comma list of steps at which to keep the run as it is then, in OUT/snapshots/ "
-        "(faf-sim eval takes each as a --policy-run)",
-    )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_training_arguments(p, "faf-sim eval takes each as a --policy-run")
     p.set_defaults(func=run)
 
 
@@ -107,16 +85,7 @@ def build_config(args: argparse.Namespace):
 
     from faf_sim.agents.policy.config import preset, with_overrides
 
-    cfg = with_overrides(
-        preset(args.preset, args.cond),
-        steps=args.steps,
-        batch_size=args.batch_size,
-        lr=args.lr,
-        warmup_steps=args.warmup_steps,
-        seed=args.seed,
-        num_workers=args.num_workers,
-        shift_px=args.shift_px,
-    )
+    cfg = with_overrides(preset(args.preset, args.cond), **train_overrides(args))
     if args.tasks:
         cfg = replace(cfg, tasks=tuple(args.tasks))
     if args.flow_noise_prob is not None:
@@ -132,13 +101,7 @@ def check_inputs(args: argparse.Namespace, cfg) -> None:
     """UserError, before the data is read, for --snapshot-steps outside the run, a --data that
     is no demo directory or lacks a --tasks task, and a --device that is not there."""
     output_dir(Path(args.out))
-    steps = cfg.train.steps
-    outside = [s for s in args.snapshot_steps if s >= steps]
-    if outside:
-        raise UserError(
-            f"--snapshot-steps {','.join(map(str, outside))}: not in 1..{steps - 1} (step "
-            f"{steps}, the last, is the run itself)"
-        )
+    check_snapshot_steps(args, cfg.train.steps)
     files = {f.stem for f in require_demo_dir(args.data, "--data", need_mask=bool(args.split))}
     missing = [task for task in cfg.tasks if task not in files]
     if missing:

@@ -1,0 +1,71 @@
+"""The options and checks that `train-flow` and `train-policy` share: optimisation overrides,
+the run's device and threads, snapshots and the progress bar (one training loop,
+agents/common/train.py, runs both)."""
+
+from __future__ import annotations
+
+import argparse
+
+from faf_sim.commands.errors import (
+    UserError,
+    existing_file,
+    non_negative_int,
+    positive_float,
+    positive_int,
+    positive_int_list,
+)
+
+# option dest -> the TrainConfig field it overrides
+TRAIN_OVERRIDES = ("steps", "batch_size", "lr", "warmup_steps", "seed", "num_workers", "shift_px")
+
+
+def add_training_arguments(p: argparse.ArgumentParser, snapshot_help: str) -> None:
+    """--steps, --batch-size, --lr, --warmup-steps, --shift-px, --seed, --num-workers,
+    --resnet-weights, --device, --threads, --snapshot-steps and --no-progress."""
+    p.add_argument("--steps", type=positive_int, default=None, help="override the preset's steps")
+    p.add_argument(
+        "--batch-size", type=positive_int, default=None, help="override the global batch"
+    )
+    p.add_argument(
+        "--lr", type=positive_float, default=None, help="override the peak learning rate"
+    )
+    p.add_argument("--warmup-steps", type=non_negative_int, default=None)
+    p.add_argument(
+        "--shift-px",
+        type=non_negative_int,
+        default=None,
+        help="random-shift augmentation of the input images [model px]",
+    )
+    p.add_argument("--seed", type=non_negative_int, default=None)
+    p.add_argument("--num-workers", type=non_negative_int, default=None)
+    p.add_argument(
+        "--resnet-weights",
+        type=existing_file,
+        default=None,
+        help="local ResNet-18 state dict to load",
+    )
+    p.add_argument("--device", default=None, help="default: cuda if available, else cpu")
+    p.add_argument("--threads", type=positive_int, default=None, help="torch CPU threads")
+    p.add_argument(
+        "--snapshot-steps",
+        type=positive_int_list,
+        default=(),
+        help="comma list of steps at which to keep the run as it is then, in OUT/snapshots/ "
+        f"({snapshot_help})",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def train_overrides(args: argparse.Namespace) -> dict:
+    """The TrainConfig fields the options set (None: the preset's)."""
+    return {name: getattr(args, name) for name in TRAIN_OVERRIDES}
+
+
+def check_snapshot_steps(args: argparse.Namespace, steps: int) -> None:
+    """UserError for --snapshot-steps outside 1..steps−1 (the last step is the run itself)."""
+    outside = [s for s in args.snapshot_steps if s >= steps]
+    if outside:
+        raise UserError(
+            f"--snapshot-steps {','.join(map(str, outside))}: not in 1..{steps - 1} (step "
+            f"{steps}, the last, is the run itself)"
+        )
