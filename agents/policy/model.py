@@ -181,7 +181,7 @@ class ChunkPolicy(nn.Module):
         pred = self.velocity(a_r, r, self.context(batch))
         return ((pred - (a - eps)) ** 2).mean()
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def predict(
         self, batch: dict, steps: int | None = None, generator: torch.Generator | None = None
     ) -> torch.Tensor:
