@@ -283,3 +283,39 @@ def test_bench_policy_prints_its_figures(capsys):
     line = json.loads(capsys.readouterr().out)
     assert line["ode_steps"] == 10 and line["image_px"] == 16
     assert line["policy_ms"] >= line["trunk_call_ms"] > 0 and line["faf_flow_ms"] > 0
+
+
+def _ddp_worker(rank: int, world: int, data_dir: str, out: str, port: int):
+    import os
+
+    os.environ.update(
+        {
+            "WORLD_SIZE": str(world),
+            "RANK": str(rank),
+            "LOCAL_RANK": str(rank),
+            "MASTER_ADDR": "127.0.0.1",
+            "MASTER_PORT": str(port),
+        }
+    )
+    torch.set_num_threads(1)
+    train_policy(tiny("flow", steps=2), data_dir, out, device="cpu", progress=False)
+    torch.distributed.barrier()
+    torch.distributed.destroy_process_group()
+
+
+@pytest.mark.slow
+def test_train_policy_under_ddp_with_two_processes(policy_data, tmp_path):
+    """The one training loop runs a policy under DistributedDataParallel as it runs the flow
+    models: two CPU ranks (gloo), each its own augmentation and noise."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    out = tmp_path / "ddp"
+    torch.multiprocessing.spawn(
+        _ddp_worker, args=(2, str(policy_data), str(out), port), nprocs=2, join=True
+    )
+    state = torch.load(out / "checkpoint.pt", weights_only=False)
+    assert state["step"] == 2 and len(state["rng"]) == 2
+    assert not torch.equal(state["rng"][0], state["rng"][1])
