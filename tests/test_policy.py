@@ -206,6 +206,17 @@ def test_bad_runs_are_refused_before_any_episode(policy_data, tmp_path):
     train_flow(flow_cfg, other, tmp_path / "flow64", progress=False)
     with pytest.raises(RunError, match="trained on images of \\[64\\] px"):
         check_runs("faf", policy_run, tmp_path / "flow64")
+    # runs whose demos came from two MuJoCo versions, and demos of another than this install's
+    def set_data_mujoco(run, version):
+        path = run / "train_data.json"
+        path.write_text(json.dumps({**json.loads(path.read_text()), "data_mujoco": version}))
+
+    set_data_mujoco(policy_run, "3.9.9")
+    set_data_mujoco(tmp_path / "flow64", "3.2.0")
+    with pytest.raises(RunError, match="different MuJoCo versions"):
+        check_runs("faf", policy_run, tmp_path / "flow64")
+    with pytest.warns(UserWarning, match="collected with mujoco 3.9.9; this install runs"):
+        check_runs("oracle", policy_run)
 
 
 def test_policy_prediction_is_seeded(policy_data):

@@ -77,6 +77,7 @@ def check_runs(method: str, policy_run, flow_run=None) -> tuple[PolicyConfig, ob
     Returns the policy config and the flow config (None where no flow is generated)."""
     if method not in METHODS:
         raise RunError(f"unknown learned policy {method!r}; expected one of {sorted(METHODS)}")
+    check_physics(policy_run, flow_run)
     cond, flow_method = METHODS[method]
     values = check_run_dir(policy_run, "--policy-run")
     if not is_policy_config(values):
@@ -132,6 +133,36 @@ def run_summary(run_dir) -> dict:
         "config": _read_json(path / CONFIG_NAME),
         "data": summary(read_record(path)),
     }
+
+
+def check_physics(policy_run, flow_run=None) -> None:
+    """RunError if the policy's and the flow run's training data were collected with different
+    MuJoCo versions; a warning if the episodes (this install's MuJoCo) would run in another
+    physics than the policy's demos."""
+    import warnings
+
+    from faf_sim.eval.provenance import check_one_mujoco, package_version
+
+    from ..common.data_record import data_mujoco
+
+    sources = {f"{policy_run} (its demos)": data_mujoco(read_record(policy_run))}
+    if flow_run is not None:
+        sources[f"{flow_run} (its demos)"] = data_mujoco(read_record(flow_run))
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # runs from before versions were recorded
+            version = check_one_mujoco(sources, "evaluate together runs trained on")
+    except ValueError as err:
+        raise RunError(str(err)) from None
+    installed = package_version("mujoco")
+    if version is not None and installed != version:
+        warnings.warn(
+            f"the policy's demos were collected with mujoco {version}; this install runs the "
+            f"episodes with mujoco {installed}: the policy acts in another physics than it "
+            "learned from (pip install -e '.[dev]' -c constraints.txt installs the pinned one)",
+            UserWarning,
+            stacklevel=2,
+        )
 
 
 def load_policy(run_dir, device="cpu", use_ema: bool = True) -> tuple[ChunkPolicy, PolicyConfig]:
