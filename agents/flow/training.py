@@ -15,7 +15,7 @@ from ..common.data_record import with_versions
 from ..common.train import train
 from .augment import random_shift
 from .config import FlowGenConfig
-from .dataset import FlowDataset, collate, load_demos, task_files
+from .dataset import FlowDataset, FlowDemos, collate, load_demos, task_files
 from .models import build_model
 from .train_data import data_record
 
@@ -34,6 +34,19 @@ def shift_augment(cfg: FlowGenConfig):
     return augment
 
 
+def training_data(cfg: FlowGenConfig, data_dir: str | Path) -> tuple[FlowDemos, dict]:
+    """The training split of `data_dir` for `cfg` and its training-data record (with the
+    data's MuJoCo version), as `train_flow` trains on and records them: a command can check
+    the record against a run it resumes (agents/common/data_record.check_same_data) before
+    training, then pass both on. Task files of different MuJoCo versions raise ValueError
+    (faf_sim.eval.provenance.check_one_mujoco)."""
+    mujoco = check_one_mujoco(file_mujoco_versions(task_files(data_dir).values()), "train on")
+    demos = load_demos(
+        data_dir, "train", cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks
+    )
+    return demos, with_versions(data_record(data_dir, demos), mujoco)
+
+
 def train_flow(
     cfg: FlowGenConfig,
     data_dir: str | Path,
@@ -42,20 +55,19 @@ def train_flow(
     stop_after: int | None = None,
     progress: bool = True,
     snapshot_steps=(),
+    data: tuple[FlowDemos, dict] | None = None,
 ) -> dict:
     """Train (or resume) the flow run in `out_dir` on the training split of `data_dir`;
     returns `{"step", "loss"}` at the end (see agents/common/train.train). Task files of
-    different MuJoCo versions are refused (faf_sim.eval.provenance.check_one_mujoco)."""
-    mujoco = check_one_mujoco(file_mujoco_versions(task_files(data_dir).values()), "train on")
-    demos = load_demos(
-        data_dir, "train", cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks
-    )
+    different MuJoCo versions are refused (faf_sim.eval.provenance.check_one_mujoco).
+    `data`: `training_data(cfg, data_dir)` if the caller has it already (else loaded here)."""
+    demos, record = data if data is not None else training_data(cfg, data_dir)
     return train(
         cfg,
         FlowDataset(demos),
         lambda: build_model(cfg),
         out_dir,
-        record=with_versions(data_record(data_dir, demos), mujoco),
+        record=record,
         collate=collate,
         augment=shift_augment(cfg),
         device=device,
