@@ -9,18 +9,23 @@ until it does. Each row runs in-process and stops before any simulation or train
 from __future__ import annotations
 
 import json
+import zipfile
+from dataclasses import replace
 from pathlib import Path
 
 import h5py
 import pytest
 
 from faf_sim import __version__
+from faf_sim.agents.common.data_record import TRAIN_DATA_NAME
 from faf_sim.agents.flow.config import FlowGenConfig
 from faf_sim.agents.flow.synthetic_data import write_task_file
 from faf_sim.agents.policy.config import PolicyConfig
 from faf_sim.cli import build_parser, main
 from faf_sim.commands import bench
 from faf_sim.commands.errors import UserError
+from faf_sim.commands.train_flow import build_config
+from faf_sim.data.writer import VERSIONS_ATTR
 
 R = 16  # image side of the synthetic demos [px]
 
@@ -47,6 +52,10 @@ MISTAKES = [
     ("collect --tasks ReachTarget --out {corrupt_out}", "ReachTarget.hdf5: is not an HDF5 file"),
     ("collect --merge --tasks ReachTarget --out {empty}", "no shard files ReachTarget.shard<i>of"),
     ("collect --merge --tasks ReachTarget --out {shards}", "lacks shard 1/2 of ReachTarget"),
+    (
+        "collect --merge --tasks BinPicking --out {mujoco_shards}",
+        "--merge: refusing to merge data made with different MuJoCo versions (mujoco 9.9.8",
+    ),
     # show
     ("show {new}/x.hdf5", "x.hdf5: no such file"),
     ("show {empty}", "{empty}: is a directory, not a file"),
@@ -85,6 +94,8 @@ MISTAKES = [
     ("train-flow --data {data} --out {corrupt_out}", "holds other files and no run (config.json)"),
     ("train-flow --data {data} --preset tiny --out {run}", "holds a run of another config (model."),
     ("train-flow --method nope --data {data} --out {new}", "argument --method: invalid choice"),
+    ("train-flow --data {data} --preset tiny --out {resumed}", "{resumed} was trained on /elsew"),
+    ("train-flow --data {mujoco_mixed} --out {new}", "refusing to train on data made with diff"),
     # eval-flow
     ("eval-flow --runs {new}/r --data {data} --json {new}.json", "no such run directory"),
     ("eval-flow --runs {empty} --data {data} --json {new}.json", "has no config.json and no chec"),
@@ -99,6 +110,32 @@ MISTAKES = [
     ("eval-flow --runs {run} --data {data} --json {new}.json --batch-size 0", "0 is not >= 1"),
     ("eval-flow --runs {run} --data {data} --json {new}.json", "has no zero_shot samples: none"),
     ("eval-flow --runs {run} --data {data} --json {new}.json --device x", "not a torch device"),
+    (
+        "eval-flow --runs {run} --data {pair} --test-data {pair} --json {new}.json",
+        "test set {pair} repeats seeds of {pair} (BinPicking: [0, 1, 2, 3, 4]",
+    ),
+    (
+        "eval-flow --runs {run},{run_held_out} --data {pair} --json {new}.json",
+        "{run_held_out} cannot be compared with {run}: it is scored on other samples or units "
+        "(data.zero_shot_tasks ('BinPicking',)",
+    ),
+    (
+        "eval-flow --runs {run},{run_horizon} --data {pair} --json {new}.json",
+        "{run_horizon} cannot be compared with {run}: it is scored on other samples or units "
+        "(flow.horizon",
+    ),
+    (
+        "eval-flow --runs {run} --data {mujoco_mixed} --json {new}.json",
+        "refusing to score together data made with different MuJoCo versions (mujoco 9.9.8",
+    ),
+    (
+        "eval-flow --runs {run} --data {pair} --json {new}.json",
+        "--runs {run}: its checkpoint.pt is not a torch checkpoint (corrupt, truncated or",
+    ),
+    (
+        "eval-flow --runs {zip_run} --data {pair} --json {new}.json",
+        "--runs {zip_run}: its checkpoint.pt cannot be read (",
+    ),
     # show-flow
     ("show-flow --runs {new}/r --data {data} --out {new}.png", "no such run directory"),
     ("show-flow --runs {empty} --data {data} --out {new}.png", "has no config.json and no chec"),
@@ -108,6 +145,9 @@ MISTAKES = [
     ("show-flow --data {data} --out {new}.png --index -1", "argument --index: -1 is not >= 0"),
     ("show-flow --data {data} --out {new}.png --index 99", "--index 99: the in_domain split of"),
     ("show-flow --data {data} --out {new}.png --split zero_shot", "has no zero_shot samples"),
+    ("show-flow --runs {run},{run_big} --data {data} --out {new}.png", "(model.image_size 128"),
+    ("show-flow --runs {run},{run_held_out} --data {data} --out {new}.png", "data.zero_shot_t"),
+    ("show-flow --runs {run} --data {data} --out {new}.png", "is not a torch checkpoint"),
     # flow-report
     ("flow-report {new}.json", "no such file"),
     ("flow-report {notes}", "notes.txt: is not valid JSON"),
@@ -229,6 +269,47 @@ def _write_workspace(root: Path) -> dict[str, str]:
     paths["list_json"].write_text("[1, 2]")
     paths["flow_json"] = root / "flow.json"
     paths["flow_json"].write_text(json.dumps({"methods": {}}))
+    paths["pair"] = root / "pair"  # a training task with a test demo, and a held-out task
+    paths["pair"].mkdir()
+    write_task_file(paths["pair"] / "BinPicking.hdf5", "BinPicking", 5, R)
+    write_task_file(paths["pair"] / "StackCup.hdf5", "StackCup", 2, R)
+    cfg = FlowGenConfig()
+    for name, other in (  # runs scored on other samples than {run}'s, or on another image
+        ("run_held_out", replace(cfg, data=replace(cfg.data, zero_shot_tasks=("BinPicking",)))),
+        ("run_horizon", replace(cfg, flow=replace(cfg.flow, horizon=cfg.flow.horizon + 1))),
+        ("run_big", replace(cfg, model=replace(cfg.model, image_size=2 * cfg.model.image_size))),
+    ):
+        paths[name] = root / name
+        paths[name].mkdir()
+        other.to_json(paths[name] / "config.json")
+        (paths[name] / "checkpoint.pt").write_bytes(b"not loaded by any row")
+    paths["zip_run"] = root / "zip_run"  # a zip archive, but not one of torch.save
+    paths["zip_run"].mkdir()
+    cfg.to_json(paths["zip_run"] / "config.json")
+    with zipfile.ZipFile(paths["zip_run"] / "checkpoint.pt", "w") as archive:
+        archive.writestr("notes.txt", "not a checkpoint")
+    # a run of `train-flow --data {data} --preset tiny`'s config, trained on other data
+    paths["resumed"] = root / "resumed"
+    paths["resumed"].mkdir()
+    args = ["train-flow", "--data", str(paths["data"]), "--preset", "tiny", "--out", "x"]
+    build_config(build_parser().parse_args(args)).to_json(paths["resumed"] / "config.json")
+    record = {"data_dir": "/elsewhere", "samples": 8, "tasks": {}, "sha256": "0" * 64}
+    (paths["resumed"] / TRAIN_DATA_NAME).write_text(json.dumps({**record, "data_mujoco": None}))
+    (paths["resumed"] / "checkpoint.pt").write_bytes(b"never loaded: the data is refused first")
+    paths["mujoco_mixed"] = root / "mujoco_mixed"  # two tasks of two MuJoCo versions
+    paths["mujoco_mixed"].mkdir()
+    for task, demos, version in (("BinPicking", 5, "9.9.8"), ("StackCup", 2, "9.9.9")):
+        write_task_file(paths["mujoco_mixed"] / f"{task}.hdf5", task, demos, R)
+        with h5py.File(paths["mujoco_mixed"] / f"{task}.hdf5", "a") as f:
+            f["data"].attrs[VERSIONS_ATTR] = json.dumps({"mujoco": version})
+    paths["mujoco_shards"] = root / "mujoco_shards"  # shards 0/2 and 1/2, two MuJoCo versions
+    paths["mujoco_shards"].mkdir()
+    for i, version in enumerate(("9.9.8", "9.9.9")):
+        shard_path = paths["mujoco_shards"] / f"BinPicking.shard{i}of2.hdf5"
+        write_task_file(shard_path, "BinPicking", 2, R, seed_start=2 * i)
+        with h5py.File(shard_path, "a") as f:
+            f["data"].attrs.update(seed_start=0, shard=[i, 2])
+            f["data"].attrs[VERSIONS_ATTR] = json.dumps({"mujoco": version})
     (root / "cwd").mkdir()
     return {name: str(path) for name, path in paths.items()}
 

@@ -363,22 +363,13 @@ def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch, capsys):
     capsys.readouterr()
     assert main(["flow-report", str(tmp_path / "other.json")]) == 2
     assert "not an eval-flow JSON" in capsys.readouterr().err
-    # a test set that repeats training seeds is refused before anything is written
+    # a test set that repeats training seeds is refused in one line before anything is written
     bad = tmp_path / "bad.json"
-    with pytest.raises(ValueError, match="repeats seeds"):
-        main(
-            [
-                "eval-flow",
-                "--runs",
-                str(run),
-                "--data",
-                str(train_dir),
-                "--json",
-                str(bad),
-                "--test-data",
-                str(train_dir),
-            ]
-        )
+    bad_args = ["--runs", str(run), "--data", str(train_dir), "--json", str(bad)]
+    capsys.readouterr()
+    assert main(["eval-flow", *bad_args, "--test-data", str(train_dir)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("faf-sim eval-flow: error: test set ") and "repeats seeds" in err
     assert not bad.exists()
     # --validation: the same runs on the training data's mask/valid and its held-out task
     val = tmp_path / "val.json"
@@ -392,8 +383,11 @@ def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch, capsys):
     other = copy_run_with(run, tmp_path / "faf_other", "data", zero_shot_tasks=["BinPicking"])
     mixed = tmp_path / "mixed.json"
     mixed_args = ["--runs", f"{run},{other}", "--data", str(train_dir), "--json", str(mixed)]
-    with pytest.raises(ValueError, match="data.zero_shot_tasks"):
-        main(["eval-flow", *mixed_args, "--test-data", str(test_dir)])
+    capsys.readouterr()
+    assert main(["eval-flow", *mixed_args, "--test-data", str(test_dir)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"faf-sim eval-flow: error: {other} cannot be compared with {run}")
+    assert "data.zero_shot_tasks" in err
     assert not mixed.exists()
 
 

@@ -296,7 +296,7 @@ def test_checkpoint_steps_between_log_rows_train_through(data_dir, tmp_path):
     assert [s for s, _ in _log_steps_and_losses(tmp_path / "run" / "loss.csv")] == [3, 4]
 
 
-def test_cli_train_eval_show_end_to_end(tmp_path, monkeypatch):
+def test_cli_train_eval_show_end_to_end(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
     data = "synthetic:32:3"
     run = tmp_path / "faf"
@@ -325,8 +325,11 @@ def test_cli_train_eval_show_end_to_end(tmp_path, monkeypatch):
     # one input image for every run: a run trained on another image size is refused
     other = copy_run_with(run, tmp_path / "faf_64", "model", image_size=2 * R)
     png.unlink()
-    with pytest.raises(ValueError, match="model.image_size"):
-        main(["show-flow", "--runs", f"{run},{other}", "--data", data, "--out", str(png)])
+    capsys.readouterr()
+    assert main(["show-flow", "--runs", f"{run},{other}", "--data", data, "--out", str(png)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"faf-sim show-flow: error: {other} cannot be compared with {run}")
+    assert "model.image_size" in err
     assert not png.exists()
 
 

@@ -162,7 +162,8 @@ def check_resumable(out: Path, task: str, seed_start: int, shard_: tuple, config
 
 def shard_files(out: Path, task: str) -> list[Path]:
     """The shard files of `task` in `out`, shard 0 to n−1, each a demo file; UserError if there
-    are none, if they come from splits into different n, or if one of 0..n−1 is missing."""
+    are none, if they come from splits into different n, if one of 0..n−1 is missing, or if
+    they were collected with other settings or MuJoCo versions."""
     pattern = re.compile(rf"{re.escape(task)}\.shard(\d+)of(\d+)\.hdf5")
     found = {}
     for path in out.glob(f"{task}.shard*of*.hdf5"):
@@ -191,7 +192,22 @@ def shard_files(out: Path, task: str) -> list[Path]:
         )
     paths = [require_demo_file(found[i, n], "--merge") for i in range(n)]
     _check_alike(paths)
+    _check_one_mujoco(paths)
     return paths
+
+
+def _check_one_mujoco(paths: list[Path]) -> None:
+    """UserError if the shard files `paths` were collected with different MuJoCo versions
+    (faf_sim.eval.provenance.check_one_mujoco), which one merged file must not mix."""
+    from faf_sim.data.writer import file_mujoco_versions
+    from faf_sim.eval.provenance import check_one_mujoco
+
+    with warnings.catch_warnings():  # merge_shards checks again and warns then
+        warnings.simplefilter("ignore")
+        try:
+            check_one_mujoco(file_mujoco_versions(paths), "merge")
+        except ValueError as err:
+            raise UserError(f"--merge: {err}") from None
 
 
 def _check_alike(paths: list[Path]) -> None:

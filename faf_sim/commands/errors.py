@@ -259,6 +259,40 @@ def require_run_dir(path, option: str = "--runs") -> Path:
     return run
 
 
+def require_checkpoint(run, option: str = "--runs") -> None:
+    """UserError unless the checkpoint.pt of the run directory `run` (checked by
+    `require_run_dir`) can be read by torch.load: a corrupt, truncated or foreign file is
+    refused, naming its path, before any model is built. Imports torch. The tensors are only
+    mapped (mmap), not read, so the check costs little beside the load that follows it."""
+    import pickle
+    import re
+    import zipfile
+
+    import torch
+
+    path = Path(run) / "checkpoint.pt"
+    again = "train the run again into a new --out directory, or name another run"
+    if not zipfile.is_zipfile(path):  # torch.save writes a zip archive; truncation breaks it
+        raise UserError(
+            f"{option} {run}: its checkpoint.pt is not a torch checkpoint (corrupt, truncated "
+            f"or another file: torch.save writes a zip archive); {again}"
+        )
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=False, mmap=True)
+    except (pickle.UnpicklingError, RuntimeError, OSError, EOFError) as err:
+        # torch's first sentence, on one line, without its C++ source location
+        text = re.sub(r"^\[enforce fail at [^\]]*\]\s*\.?\s*", "", str(err).strip())
+        reason = text.splitlines()[0].split(". ")[0] if text else type(err).__name__
+        raise UserError(
+            f"{option} {run}: its checkpoint.pt cannot be read ({reason}); {again}"
+        ) from None
+    if not isinstance(state, dict) or "ema" not in state:
+        raise UserError(
+            f"{option} {run}: its checkpoint.pt holds no trained model (no 'ema' weights); "
+            f"{again}"
+        )
+
+
 def read_json(path, option: str | None = None):
     """The parsed JSON of `path`: UserError if it is missing, a directory, or not JSON."""
     path = require_file(path, option)

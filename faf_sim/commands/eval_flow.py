@@ -24,6 +24,7 @@ import argparse
 import json
 import shlex
 import sys
+import warnings
 from pathlib import Path
 
 from faf_sim.commands.errors import (
@@ -33,6 +34,7 @@ from faf_sim.commands.errors import (
     non_negative_int,
     output_file,
     positive_int,
+    require_checkpoint,
     require_demo_dir,
     require_run_dir,
 )
@@ -92,8 +94,9 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     import torch
 
-    from faf_sim.agents.flow.config import load_config
-    from faf_sim.agents.flow.evaluate import evaluate_runs
+    from faf_sim.agents.flow.config import check_comparable, load_config
+    from faf_sim.agents.flow.dataset import check_disjoint_seeds
+    from faf_sim.agents.flow.evaluate import data_mujoco, evaluate_runs
     from faf_sim.agents.flow.synthetic_data import resolve_data_dir
     from faf_sim.eval.flow_report import report_markdown
     from faf_sim.eval.speed_quality_plot import save_speed_quality
@@ -113,11 +116,28 @@ def run(args: argparse.Namespace) -> int:
     test_dir = resolve_data_dir(args.test_data) if args.test_data else None
     if test_dir is not None:
         require_demo_dir(test_dir, "--test-data", need_mask=False)
-    held_out = {load_config(Path(run) / "config.json").data.zero_shot_tasks for run in runs}
-    if len(held_out) == 1:  # else evaluate_runs refuses the runs, naming the setting
-        scored, option = (test_dir, "--test-data") if test_dir else (data_dir, "--data")
-        for split in ("valid" if args.validation else "in_domain", "zero_shot"):
-            check_split_samples(scored, split, next(iter(held_out)), option, bool(test_dir))
+    if test_dir is not None:
+        try:  # a test demo of a training seed is the same scene: not held out
+            check_disjoint_seeds(data_dir, test_dir)
+        except ValueError as err:
+            raise UserError(str(err)) from None
+    configs = {run: load_config(Path(run) / "config.json") for run in runs}
+    try:  # runs scored on other samples (held-out tasks, horizon) cannot share the table
+        check_comparable(configs)
+    except ValueError as err:
+        raise UserError(str(err)) from None
+    with warnings.catch_warnings():  # evaluate_runs checks again and warns then
+        warnings.simplefilter("ignore")
+        try:
+            data_mujoco(runs, data_dir, test_dir)
+        except ValueError as err:
+            raise UserError(str(err)) from None
+    held_out = next(iter(configs.values())).data.zero_shot_tasks
+    scored, option = (test_dir, "--test-data") if test_dir else (data_dir, "--data")
+    for split in ("valid" if args.validation else "in_domain", "zero_shot"):
+        check_split_samples(scored, split, held_out, option, bool(test_dir))
+    for run in runs:
+        require_checkpoint(run)
     if args.threads:
         torch.set_num_threads(args.threads)
     results = evaluate_runs(

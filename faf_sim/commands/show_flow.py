@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from faf_sim.commands.errors import (
     UserError,
@@ -10,6 +11,7 @@ from faf_sim.commands.errors import (
     non_negative_int,
     output_file,
     positive_int,
+    require_checkpoint,
     require_demo_dir,
     require_run_dir,
 )
@@ -38,7 +40,12 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
     import torch
 
-    from faf_sim.agents.flow.config import FlowGenConfig, check_comparable, method_name
+    from faf_sim.agents.flow.config import (
+        FlowGenConfig,
+        check_comparable,
+        load_config,
+        method_name,
+    )
     from faf_sim.agents.flow.dataset import load_demos, task_files, to_pixels
     from faf_sim.agents.flow.evaluate import batches
     from faf_sim.agents.flow.models import load_run
@@ -53,14 +60,16 @@ def run(args: argparse.Namespace) -> int:
     out = output_file(args.out, "--out")
     data_dir = resolve_data_dir(args.data)
     require_demo_dir(data_dir, "--data", need_mask=args.split != "zero_shot")
-    runs = [load_run(r) for r in names]
-    # one sample, one input batch for every run: same split, same horizon, same image size
-    check_comparable(
-        {name: cfg for name, (_, cfg) in zip(names, runs)},
-        ("flow.horizon", "data.zero_shot_tasks", "model.image_size"),
-    )
-    cfg = runs[0][1] if runs else FlowGenConfig()
+    configs = {name: load_config(Path(name) / "config.json") for name in names}
+    try:  # one sample, one input batch for every run: same split, horizon and image size
+        check_comparable(configs, ("flow.horizon", "data.zero_shot_tasks", "model.image_size"))
+    except ValueError as err:
+        raise UserError(str(err)) from None
+    cfg = next(iter(configs.values())) if configs else FlowGenConfig()
     check_split_samples(data_dir, args.split, cfg.data.zero_shot_tasks, "--data")
+    for name in names:
+        require_checkpoint(name)
+    runs = [load_run(r) for r in names]
     demos = load_demos(
         data_dir, args.split, cfg.flow.horizon, cfg.model.image_size, cfg.data.zero_shot_tasks
     )

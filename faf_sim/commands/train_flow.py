@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import warnings
 from pathlib import Path
 
 from faf_sim.commands.errors import (
@@ -138,6 +139,33 @@ def check_out_dir(out: Path, cfg, from_dict=None, kind: str = "flow") -> None:
         )
 
 
+def check_one_mujoco_data(data_dir: Path) -> None:
+    """UserError if the task files of `data_dir` were collected with different MuJoCo
+    versions (faf_sim.eval.provenance.check_one_mujoco)."""
+    from faf_sim.agents.flow.dataset import task_files
+    from faf_sim.data.writer import file_mujoco_versions
+    from faf_sim.eval.provenance import check_one_mujoco
+
+    with warnings.catch_warnings():  # loading the training data checks again and warns then
+        warnings.simplefilter("ignore")
+        try:
+            check_one_mujoco(file_mujoco_versions(task_files(data_dir).values()), "train on")
+        except ValueError as err:
+            raise UserError(str(err)) from None
+
+
+def check_resumes_same_data(out: Path, record: dict) -> None:
+    """UserError if `out` holds a run trained on other data than `record`'s (the record of
+    the training split about to be trained on): a resume must not mix two datasets."""
+    from faf_sim.agents.common.data_record import check_same_data
+
+    with warnings.catch_warnings():  # training checks again and warns then
+        warnings.simplefilter("ignore")
+        try:
+            check_same_data(out, record)
+        except ValueError as err:
+            raise UserError(str(err)) from None
+
 def _differences(saved: dict, new: dict, prefix: str = "") -> list[str]:
     """The dotted settings where two config dicts differ: "train.steps 4 (run: 2)"."""
     out = []
@@ -154,13 +182,16 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from faf_sim.agents.flow.synthetic_data import resolve_data_dir
-    from faf_sim.agents.flow.training import train_flow
+    from faf_sim.agents.flow.training import train_flow, training_data
 
     if args.device is not None:
         check_device(args.device)
     cfg = build_config(args)
     data_dir = resolve_data_dir(args.data)
     check_inputs(args, cfg, data_dir)
+    check_one_mujoco_data(data_dir)
+    data = training_data(cfg, data_dir)
+    check_resumes_same_data(Path(args.out), data[1])
     if args.threads:
         torch.set_num_threads(args.threads)
     summary = train_flow(
@@ -170,6 +201,7 @@ def run(args: argparse.Namespace) -> int:
         device=args.device,
         progress=not args.no_progress,
         snapshot_steps=args.snapshot_steps,
+        data=data,
     )
     print(f"trained {args.method} to step {summary['step']}, last loss {summary['loss']:.5f}")
     return 0
