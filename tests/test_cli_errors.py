@@ -20,6 +20,7 @@ from faf_sim import __version__
 from faf_sim.agents.common.data_record import TRAIN_DATA_NAME
 from faf_sim.agents.flow.config import FlowGenConfig
 from faf_sim.agents.flow.synthetic_data import write_task_file
+from faf_sim.agents.flow.training import training_data
 from faf_sim.agents.policy.config import PolicyConfig
 from faf_sim.cli import build_parser, main
 from faf_sim.commands import bench
@@ -95,6 +96,10 @@ MISTAKES = [
     ("train-flow --data {data} --preset tiny --out {run}", "holds a run of another config (model."),
     ("train-flow --method nope --data {data} --out {new}", "argument --method: invalid choice"),
     ("train-flow --data {data} --preset tiny --out {resumed}", "{resumed} was trained on /elsew"),
+    (
+        "train-flow --data {data} --preset tiny --out {resumed_corrupt}",
+        "--out {resumed_corrupt}: its checkpoint.pt is not a torch checkpoint",
+    ),
     ("train-flow --data {mujoco_mixed} --out {new}", "refusing to train on data made with diff"),
     # eval-flow
     ("eval-flow --runs {new}/r --data {data} --json {new}.json", "no such run directory"),
@@ -296,6 +301,13 @@ def _write_workspace(root: Path) -> dict[str, str]:
     record = {"data_dir": "/elsewhere", "samples": 8, "tasks": {}, "sha256": "0" * 64}
     (paths["resumed"] / TRAIN_DATA_NAME).write_text(json.dumps({**record, "data_mujoco": None}))
     (paths["resumed"] / "checkpoint.pt").write_bytes(b"never loaded: the data is refused first")
+    paths["resumed_corrupt"] = root / "resumed_corrupt"  # the same data, a corrupt checkpoint
+    paths["resumed_corrupt"].mkdir()
+    cfg = build_config(build_parser().parse_args(args))
+    cfg.to_json(paths["resumed_corrupt"] / "config.json")
+    _, same = training_data(cfg, paths["data"])
+    (paths["resumed_corrupt"] / TRAIN_DATA_NAME).write_text(json.dumps(same))
+    (paths["resumed_corrupt"] / "checkpoint.pt").write_bytes(b"not a torch checkpoint")
     paths["mujoco_mixed"] = root / "mujoco_mixed"  # two tasks of two MuJoCo versions
     paths["mujoco_mixed"].mkdir()
     for task, demos, version in (("BinPicking", 5, "9.9.8"), ("StackCup", 2, "9.9.9")):

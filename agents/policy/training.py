@@ -42,9 +42,9 @@ def build_policy(cfg: PolicyConfig, demos) -> ChunkPolicy:
 
 
 def prepare(cfg: PolicyConfig, data_dir: str | Path, split: str | None = None):
-    """(the resolved config, the demos, the MuJoCo version of the data) of a run on
-    `data_dir`: what training needs before it starts. Task files of different MuJoCo versions
-    are refused; DataError for demo files that cannot train this policy."""
+    """(the resolved config, the demos, the training-data record) of a run on `data_dir`: what
+    training needs before it starts. Task files of different MuJoCo versions are refused;
+    DataError for demo files that cannot train this policy."""
     files = task_files(data_dir)
     used = [files[t] for t in cfg.tasks if t in files] if cfg.tasks else list(files.values())
     try:
@@ -52,7 +52,7 @@ def prepare(cfg: PolicyConfig, data_dir: str | Path, split: str | None = None):
     except ValueError as err:
         raise DataError(str(err)) from None
     demos = load_policy_demos(data_dir, cfg, split)
-    return resolve_config(cfg, demos), demos, mujoco
+    return resolve_config(cfg, demos), demos, with_versions(data_record(data_dir, demos), mujoco)
 
 
 def train_policy(
@@ -70,13 +70,13 @@ def train_policy(
     `mask/` split, None = every demo); returns `{"step", "loss"}` (agents/common/train.train).
     `prepared`: what `prepare(cfg, data_dir, split)` returned, if the caller has it already
     (the data is then not read again)."""
-    cfg, demos, mujoco = prepared or prepare(cfg, data_dir, split)
+    cfg, demos, record = prepared or prepare(cfg, data_dir, split)
     return train(
         cfg,
         PolicyDataset(demos, cfg),
         lambda: build_policy(cfg, demos),
         out_dir,
-        record=with_versions(data_record(data_dir, demos), mujoco),
+        record=record,
         augment=make_augment(cfg),
         device=device,
         stop_after=stop_after,

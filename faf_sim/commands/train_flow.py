@@ -14,6 +14,7 @@ from faf_sim.commands.errors import (
     non_negative_int,
     output_dir,
     read_json,
+    require_checkpoint,
     require_demo_dir,
 )
 from faf_sim.commands.training_args import (
@@ -156,7 +157,8 @@ def check_one_mujoco_data(data_dir: Path) -> None:
 
 def check_resumes_same_data(out: Path, record: dict) -> None:
     """UserError if `out` holds a run trained on other data than `record`'s (the record of
-    the training split about to be trained on): a resume must not mix two datasets."""
+    the training split about to be trained on): a resume must not mix two datasets; or if the
+    checkpoint it would resume from cannot be read."""
     from faf_sim.agents.common.data_record import check_same_data
 
     with warnings.catch_warnings():  # training checks again and warns then
@@ -165,6 +167,8 @@ def check_resumes_same_data(out: Path, record: dict) -> None:
             check_same_data(out, record)
         except ValueError as err:
             raise UserError(str(err)) from None
+    if (out / "checkpoint.pt").exists():
+        require_checkpoint(out, "--out")
 
 def _differences(saved: dict, new: dict, prefix: str = "") -> list[str]:
     """The dotted settings where two config dicts differ: "train.steps 4 (run: 2)"."""

@@ -116,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.agents.policy.config import from_dict
     from faf_sim.agents.policy.dataset import DataError
     from faf_sim.agents.policy.training import prepare, train_policy
-    from faf_sim.commands.train_flow import check_out_dir
+    from faf_sim.commands.train_flow import check_out_dir, check_resumes_same_data
 
     if args.threads:
         torch.set_num_threads(args.threads)
@@ -127,6 +127,7 @@ def run(args: argparse.Namespace) -> int:
     except DataError as err:
         raise UserError(f"--data {args.data}: {err}") from None
     check_out_dir(Path(args.out), prepared[0], from_dict, kind="policy")
+    check_resumes_same_data(Path(args.out), prepared[2])
     summary = train_policy(
         prepared[0],
         args.data,
