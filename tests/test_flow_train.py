@@ -209,7 +209,8 @@ def test_run_records_its_training_data_and_refuses_other_data_on_resume(data_dir
     assert summary["samples"] == 8 and summary["samples_per_task"] == {"BinPicking": 8}
 
 
-@pytest.mark.parametrize("shift_px", [0, 2])
+# shift 0 is the simpler case of shift 2 (augmentation drawn from the resumed RNG too): slow
+@pytest.mark.parametrize("shift_px", [pytest.param(0, marks=pytest.mark.slow), 2])
 def test_resume_matches_uninterrupted_run(data_dir, tmp_path, shift_px):
     cfg = _cfg("faf", steps=4)
     cfg = replace(cfg, train=replace(cfg.train, shift_px=shift_px))

@@ -16,7 +16,12 @@ from faf_sim.registry import register_all
 register_all()
 
 TASK_ID = "faf_sim/TakeTowel-v0"
-EXPERT_SEEDS = (1001, 1002, 1003)
+# one seed in the fast suite, the other two (about 12 s each) with the slow tests
+EXPERT_SEEDS = (
+    1001,
+    pytest.param(1002, marks=pytest.mark.slow),
+    pytest.param(1003, marks=pytest.mark.slow),
+)
 
 
 def make(**kwargs):
