@@ -240,6 +240,29 @@ def test_curve_only_when_steps_differ(tmp_path):
     assert "### Success against the training step" in (other / "table.md").read_text()
 
 
+def test_common_episodes_compare_rows_on_the_seeds_they_share(tmp_path, capsys):
+    final = [episode("PushChair", s, s >= 3, ade=0.0) for s in range(10)]  # 7 of 10, 0 of 0-2
+    final += [episode("CloseBox", s, True, ade=0.0) for s in range(10)]  # a task only it has
+    early = [episode("PushChair", s, s == 0, ade=0.0) for s in range(3)]
+    reports = [learned("oracle", "late", final, step=1500), learned("oracle", "early", early, 500)]
+    rows = eval_table(tmp_path, reports)["policies"]
+    assert rows["late"]["pooled"]["episodes"] == 20 and rows["early"]["pooled"]["episodes"] == 3
+
+    (tmp_path / "c").mkdir()
+    common = eval_table(tmp_path / "c", reports, "--common-episodes")
+    rows = common["policies"]
+    assert set(rows["late"]["tasks"]) == set(rows["early"]["tasks"]) == {"PushChair"}
+    assert (rows["late"]["pooled"]["successes"], rows["late"]["pooled"]["episodes"]) == (0, 3)
+    assert (rows["early"]["pooled"]["successes"], rows["early"]["pooled"]["episodes"]) == (1, 3)
+    assert [p["label"] for p in common["curves"]["oracle"]] == ["early", "late"]
+
+    apart = [learned("faf", "faf", [episode("CloseBox", 5, True, ade=3.0)]), reports[1]]
+    out = tmp_path / "apart.json"
+    paths = write_all(tmp_path, apart)
+    assert main(["eval-table", *paths, "--json", str(out), "--common-episodes"]) == 2
+    assert "share no (task, seed)" in capsys.readouterr().err and not out.exists()
+
+
 def _targets(tmp_path, percents: dict[str, int]) -> tuple[dict[str, str], str]:
     result = eval_table(tmp_path, [rate_report(p, pct) for p, pct in percents.items()])
     return {t["target"]: t["status"] for t in result["targets"]}, (

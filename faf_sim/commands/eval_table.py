@@ -5,7 +5,8 @@ Each row is a `label` of the reports (`faf-sim eval --label`, e.g. oracle@step10
 snapshot; a report without one, older or scripted, is its policy's row). Reports of one label
 (shards, or runs over different task sets) are merged episode by episode
 (faf_sim.eval.success_stats.merge_reports; a (task, seed) may appear once); reports of one label
-from different training steps are refused. Writes:
+from different training steps are refused. `--common-episodes` keeps only the (task, seed)
+episodes every row has (a final run evaluated on more seeds than its snapshots). Writes:
 
 - the JSON: `policies` (row name -> merged report with its sources, `pooled` and `cost`),
   `task_order`, `ade_bins`, `curves`, `targets`, `paper_reference` and `pictures`;
@@ -47,6 +48,12 @@ def register(subparsers) -> None:
         "--curve-png",
         help="success against the policy's training step (default: <JSON stem>_curve.png; "
         "written only if rows of one policy are at two or more steps)",
+    )
+    parser.add_argument(
+        "--common-episodes",
+        action="store_true",
+        help="keep only the (task, seed) episodes that every row has, so that rows evaluated "
+        "on more seeds (a final run beside its snapshots) are compared on the same episodes",
     )
     parser.set_defaults(func=run)
 
@@ -102,14 +109,39 @@ def _read_rows(paths: list[str]) -> dict[str, list[dict]]:
     return by_label
 
 
+def _keep_common_episodes(rows: dict[str, list[dict]]) -> None:
+    """Drop, in place, every episode whose (task, seed) some row lacks, and the tasks left
+    without episodes; UserError if the rows share no episode."""
+
+    def keys(reports):
+        return {(e["task"], e["seed"]) for r in reports for e in r["episodes"]}
+
+    common = set.intersection(*(keys(reports) for reports in rows.values()))
+    if not common:
+        raise UserError(
+            "--common-episodes: the rows (" + ", ".join(rows) + ") share no (task, seed); "
+            "evaluate them on common seeds or leave the option out"
+        )
+    tasks = {task for task, _ in common}
+    for reports in rows.values():
+        for r in reports:
+            # the summaries in r["tasks"] are recomputed from the episodes when rows merge
+            r["episodes"] = [e for e in r["episodes"] if (e["task"], e["seed"]) in common]
+            r["tasks"] = {t: v for t, v in r["tasks"].items() if t in tasks}
+        reports[:] = [r for r in reports if r["episodes"]]
+
+
 def run(args: argparse.Namespace) -> int:
     from faf_sim.eval import success_plots as plots
     from faf_sim.eval import success_stats as stats
     from faf_sim.eval import tables
 
     outputs = _outputs(args)
+    rows = _read_rows(args.reports)
+    if args.common_episodes:
+        _keep_common_episodes(rows)
     merged = {}
-    for label, reports in _read_rows(args.reports).items():
+    for label, reports in rows.items():
         try:
             row = stats.merge_reports(reports)
         except ValueError as err:  # the same episode twice, or reports that cannot be merged
