@@ -110,6 +110,22 @@ def test_conditioning_flow_ade_is_over_the_exact_ee_points_in_pixels_of_256():
     assert flow_ade_px(normalized, reference, np.zeros(100, dtype=bool), R) is None
 
 
+def test_static_control_holds_the_reference_frame_0_and_scores_its_ade():
+    from faf_sim.agents.flow.dataset import to_normalized
+    from faf_sim.agents.policy.actor import reference_condition
+
+    rng = np.random.default_rng(0)
+    reference = np.cumsum(rng.normal(0, 3, (8, 100, 2)), axis=0) + 60.0  # px of R = 128
+    assert reference_condition(reference, "oracle") is reference
+    static = reference_condition(reference, "static")
+    assert static.shape == reference.shape and np.all(static == reference[:1])
+    is_ee = np.zeros(100, bool)
+    is_ee[:10] = True
+    norm = to_normalized(torch.from_numpy(static).float(), 128.0).numpy()
+    expected = np.linalg.norm(static - reference, axis=-1)[:, :10].mean() * 2  # 256 / 128
+    assert flow_ade_px(norm, reference, is_ee, 128.0) == pytest.approx(expected, rel=1e-3)
+
+
 def test_word_ids_pad_and_mark_unknown_words():
     vocab = ("bin", "in", "put", "the")
     ids = word_ids("Put the apple in the bin.", vocab)

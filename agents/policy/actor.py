@@ -1,9 +1,10 @@
 """The closed loop: a trained policy (and, for the flow-based methods, a flow run) acting on
-the env, as `faf-sim eval --policy faf|fm|diffusion|oracle|dp-goal|dp-lang` runs it.
+the env, as `faf-sim eval --policy faf|fm|diffusion|oracle|static|dp-goal|dp-lang` runs it.
 
 Per episode (paper §6): the reset's goal option gives G and the reference flow (the expert's
 exact tracks from the same initial scene, as the paper took them from a teleoperated run).
-The conditioning is made once: the Oracle takes the reference flow; faf, fm and diffusion
+The conditioning is made once: the Oracle takes the reference flow (the `static` control its
+frame 0 held still, a flow in which nothing moves); faf, fm and diffusion
 generate a flow from I (head_fixed frame 0 + EE mask) and G with the named flow run; DP-Goal
 takes G, DP-Lang the instruction. The policy then predicts a chunk of `chunk` actions from
 (O_t, s_t, conditioning), the first `execute` of them are executed, and it predicts again
@@ -40,6 +41,9 @@ METHODS = {
     "fm": ("flow", "fm"),
     "diffusion": ("flow", "diffusion"),
     "oracle": ("flow", None),
+    # a control, not a method of the paper: the flow-conditioned policy given the static flow
+    # (every point stays where it is in frame 0), to see how much of its success its flow makes
+    "static": ("flow", None),
     "dp-goal": ("goal", None),
     "dp-lang": ("lang", None),
 }
@@ -188,6 +192,14 @@ def flow_ade_px(flow_norm: np.ndarray, reference_px: np.ndarray, is_ee: np.ndarr
     return float(scores["ee_exact"]["ade"][0])
 
 
+def reference_condition(reference_px: np.ndarray, method: str) -> np.ndarray:
+    """The conditioning flow `(H, N, 2)` [px] that comes from the reference flow: the reference
+    itself (oracle), or its frame 0 held for all H steps (static: nothing moves)."""
+    if method == "static":
+        return np.repeat(reference_px[:1], len(reference_px), axis=0)
+    return reference_px
+
+
 @dataclass
 class EpisodeStats:
     """What one closed-loop episode reports beside success."""
@@ -282,8 +294,9 @@ class EpisodeActor:
             ids = word_ids(str(info.get("instruction", "")), cfg.vocabulary)
             return {"words": torch.from_numpy(ids)[None].to(self.device)}
         is_ee = torch.from_numpy(self.point_is_ee)[None].to(self.device)
-        if policy.flow_model is None:  # the Oracle: the reference flow itself
-            flow = to_normalized(torch.from_numpy(self.reference_flow_px).float(), R)
+        if policy.flow_model is None:  # the Oracle's reference flow, or the static control's
+            flow_px = reference_condition(self.reference_flow_px, policy.method)
+            flow = to_normalized(torch.from_numpy(flow_px).float(), R)
             return {"flow": flow[None].to(self.device), "point_is_ee": is_ee}
         batch = flow_inputs(
             info["goal_initial_rgb"],

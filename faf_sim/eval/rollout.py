@@ -99,8 +99,9 @@ def _learned(request: PolicyRequest) -> PolicySource:
 
 # The learned policies of the paper's Table 3 (agents/policy/actor.py): the flow-conditioned
 # policy with flows from Flow as Flow, the flow-matching or the Track2Act-style diffusion run,
-# or the reference flow (Oracle); and the two baselines without a flow.
-LEARNED_POLICIES = ("faf", "fm", "diffusion", "oracle", "dp-goal", "dp-lang")
+# or the reference flow (Oracle); and the two baselines without a flow. `static` is a control:
+# the flow-conditioned policy given a flow in which nothing moves.
+LEARNED_POLICIES = ("faf", "fm", "diffusion", "oracle", "static", "dp-goal", "dp-lang")
 
 # name -> loader(request) -> PolicySource, called once per process.
 POLICIES: dict[str, Callable[[PolicyRequest], PolicySource]] = {

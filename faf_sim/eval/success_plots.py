@@ -27,6 +27,7 @@ POLICY_COLORS: dict[str, BGR] = {  # BGR; faf, fm and diffusion as in speed_qual
     "fm": (200, 120, 30),
     "diffusion": (60, 160, 60),
     "oracle": (150, 50, 140),
+    "static": (120, 120, 120),
     "dp-goal": (0, 140, 250),
     "dp-lang": (30, 80, 130),
     "expert": (50, 50, 50),
