@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The closed-loop study (the paper's Table 3 in simulation), every command in order, from the
-# demos to the table: results/success_cpu.{json,md,png} and results/closed_loop/.
+# demos to the table: results/closed_loop/success_cpu.{json,md,png} and the rest of results/closed_loop/.
 #
 #   bash scripts/closed_loop_study.sh            # all of it (about 8 h on a 2-core machine)
 #   STAGE=eval bash scripts/closed_loop_study.sh # only the evaluations and the tables
@@ -77,7 +77,7 @@ fi
 if [[ $STAGE == all || $STAGE == table ]]; then
   shopt -s nullglob  # a method not evaluated is left out of the table
   faf-sim eval-table "$OUT"/episodes/{faf,fm,diffusion,oracle,dp-goal,dp-lang}_*.json \
-    --json results/success_cpu.json
+    --json "$OUT/success_cpu.json"
   faf-sim eval-table "$OUT"/episodes/oracle_*.json "$OUT"/episodes/oracle@step*_*.json \
     --common-episodes --json "$OUT/oracle_snapshots.json"
 fi
