@@ -12,7 +12,7 @@ import h5py
 import numpy as np
 import pytest
 import torch
-from run_helpers import copy_run_with
+from run_helpers import copy_run_with, set_ddp_env
 
 from faf_sim.agents.common.checkpoint import CHECKPOINT_NAME
 from faf_sim.agents.common.data_record import read_record
@@ -344,15 +344,7 @@ def test_bench_flow_prints_one_json_line(capsys):
 
 
 def _ddp_worker(rank: int, world: int, data_dir: str, out: str, port: int):
-    os.environ.update(
-        {
-            "WORLD_SIZE": str(world),
-            "RANK": str(rank),
-            "LOCAL_RANK": str(rank),
-            "MASTER_ADDR": "127.0.0.1",
-            "MASTER_PORT": str(port),
-        }
-    )
+    set_ddp_env(rank, world, port)
     torch.set_num_threads(1)
     cfg = _cfg("faf", steps=2)
     train(cfg, data_dir, out, device="cpu", progress=False)

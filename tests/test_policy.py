@@ -19,6 +19,7 @@ from faf_sim.agents.policy.dataset import PolicyDataset, load_policy_demos, word
 from faf_sim.agents.policy.model import ChunkPolicy, action_statistics
 from faf_sim.agents.policy.training import resolve_config, train_policy
 from faf_sim.control.rotations import quat_from_mat
+from run_helpers import set_ddp_env
 
 R_PX = 32  # synthetic image size: small, so the tests stay fast
 
@@ -313,17 +314,7 @@ def test_bench_policy_prints_its_figures(capsys):
 
 
 def _ddp_worker(rank: int, world: int, data_dir: str, out: str, port: int):
-    import os
-
-    os.environ.update(
-        {
-            "WORLD_SIZE": str(world),
-            "RANK": str(rank),
-            "LOCAL_RANK": str(rank),
-            "MASTER_ADDR": "127.0.0.1",
-            "MASTER_PORT": str(port),
-        }
-    )
+    set_ddp_env(rank, world, port)
     torch.set_num_threads(1)
     train_policy(tiny("flow", steps=2), data_dir, out, device="cpu", progress=False)
     torch.distributed.barrier()
