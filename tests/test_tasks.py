@@ -145,10 +145,12 @@ EXPERT_SEEDS = (0, 1, 2)
 # control with split IK feedback; it succeeds with either alone): its expert succeeds on 18 of
 # 20 seeds 1000-1019 and on 30 of the 32 seeds 0-31 that `faf-sim collect` tried (1 and 5
 # failed), so it is tested on the next seed instead.
+# The fast suite runs each task's first seed; the others are slow (`-m slow`), as the experts'
+# success over many seeds is measured by `faf-sim eval --policy expert` (results/expert_random).
 EXPERT_CASES = [
-    (name, seed)
+    pytest.param(name, seed, marks=() if i == 0 else pytest.mark.slow)
     for name in BENCHMARK
-    for seed in ((0, 2, 3) if name == "BussingTable" else EXPERT_SEEDS)
+    for i, seed in enumerate((0, 2, 3) if name == "BussingTable" else EXPERT_SEEDS)
 ]
 
 
