@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import torch
+from run_helpers import set_ddp_env
 
 from faf_sim.agents.flow.synthetic_data import write_task_file
 from faf_sim.agents.policy import actions as A
@@ -19,7 +20,6 @@ from faf_sim.agents.policy.dataset import PolicyDataset, load_policy_demos, word
 from faf_sim.agents.policy.model import ChunkPolicy, action_statistics
 from faf_sim.agents.policy.training import resolve_config, train_policy
 from faf_sim.control.rotations import quat_from_mat
-from run_helpers import set_ddp_env
 
 R_PX = 32  # synthetic image size: small, so the tests stay fast
 
