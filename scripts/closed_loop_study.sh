@@ -5,7 +5,7 @@
 #   bash scripts/closed_loop_study.sh            # all of it (about 8 h on a 2-core machine)
 #   STAGE=eval bash scripts/closed_loop_study.sh # only the evaluations and the tables
 #
-# Stages: data (25 min), train (three flow runs and three policy runs: two 1-thread jobs at a
+# Stages: data (8-25 min), train (three flow runs and three policy runs: two 1-thread jobs at a
 # time, ~5 h in all), eval (the six methods x 13 tasks x EPISODES episodes on seeds 1000+, and
 # the flow-conditioned policy's snapshots at steps 600 and 1200 on seeds 1000-1002; about
 # 1 h per method at 10 episodes with two processes), table.
