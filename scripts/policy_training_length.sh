@@ -29,7 +29,7 @@ THREADS=${THREADS:-2}
 WORKERS=${WORKERS:-2}
 EVAL_THREADS=${EVAL_THREADS:-}         # torch threads per eval worker (default: cores / workers)
 VALID_EPISODES=${VALID_EPISODES:-5}    # per task and step, seeds 2000..
-REPORT_EPISODES=${REPORT_EPISODES:-10} # the last checkpoint, seeds 1000..
+REPORT_EPISODES=${REPORT_EPISODES:-10} # the last checkpoint, seeds 1000.. (faf was run with 5)
 RUN="$RUNS/policy_flow_$STEPS"
 FLOW_RUN=${FLOW_RUN:-$RUNS/flow_faf}   # the closed-loop study's Flow as Flow run (all 13 tasks)
 
@@ -72,6 +72,10 @@ fi
 if [[ $STAGE == all || $STAGE == table ]]; then
   shopt -s nullglob
   faf-sim eval-table "$OUT"/episodes/valid@step*_*.json --json "$OUT/validation_curve.json"
-  faf-sim eval-table "$OUT"/episodes/{oracle,faf}@step"$STEPS"_*.json \
-    --json "$OUT/report_seeds.json"
+  faf-sim eval-table "$OUT"/episodes/oracle@step"$STEPS"_*.json --json "$OUT/report_seeds.json"
+  faf_rows=("$OUT"/episodes/faf@step"$STEPS"_*.json)
+  if (( ${#faf_rows[@]} )); then  # faf beside the Oracle, on the seeds both have
+    faf-sim eval-table "$OUT"/episodes/{oracle,faf}@step"$STEPS"_*.json --common-episodes \
+      --json "$OUT/faf_oracle.json"
+  fi
 fi
