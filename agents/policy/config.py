@@ -31,6 +31,10 @@ class PolicyModelConfig:
     gn_group_size: int = 16  # channels per GroupNorm group in each ResNet-18
     resnet_weights: str | None = None  # local ResNet-18 state dict (e.g. ImageNet); None = random
     flow_hidden: int = 512  # width of the MLP that encodes the conditioning flow
+    # how the flow is encoded (agents/policy/model.py): "flat", one MLP over all points'
+    # coordinates in grid order; "points", each point's track through a shared MLP, pooled over
+    # the hand's points and over all. Runs from before this option are "flat".
+    flow_encoder: str = "flat"
     lang_dim: int = 128  # size of the learned word embeddings (DP-Lang)
 
 
@@ -76,6 +80,10 @@ class PolicyConfig:
             raise ValueError(f"unknown conditioning {self.cond!r}; expected one of {CONDITIONS}")
         if not 1 <= self.execute <= self.chunk:
             raise ValueError(f"execute {self.execute} must be in 1..chunk ({self.chunk})")
+        if self.model.flow_encoder not in ("flat", "points"):
+            raise ValueError(
+                f"unknown flow_encoder {self.model.flow_encoder!r}; expected 'flat' or 'points'"
+            )
         if self.ode_steps < 1:
             raise ValueError(f"ode_steps must be >= 1, got {self.ode_steps}")
 

@@ -107,6 +107,47 @@ class FlowEncoder(nn.Module):
         return self.net(x)
 
 
+class PointFlowEncoder(nn.Module):
+    """`flow (B, H, N, 2)` normalized + `point_is_ee (B, N)` -> `(B, d)`, as a set of tracks:
+    each point's track (its query, its displacements ×4 and its EE label) through one shared
+    MLP, pooled as the mean over the EE points (the hand's track: where the hand goes), and the
+    mean and max over all points (what else moves: a carried object, a drawer's front); beside
+    them the mean EE track itself, (H, 2) coordinates, so that where the hand goes reaches the
+    output MLP directly.
+
+    Why: the flat encoder must find the hand among 100 grid points whose indices change from
+    episode to episode (the EE labels differ), from a few hundred demos. Here each point is
+    seen by the same weights, and the hand's points are pooled by their labels. With no EE point
+    (the hand out of head_fixed's view at reset) the EE pools are 0."""
+
+    DISPLACEMENT_GAIN = 4.0
+
+    def __init__(self, horizon: int, hidden: int, out_dim: int, point_dim: int = 128):
+        super().__init__()
+        self.point = mlp(2 + 2 * (horizon - 1) + 1, point_dim, point_dim)
+        self.net = mlp(3 * point_dim + 2 * horizon + 1, hidden, out_dim)
+
+    def forward(self, flow: torch.Tensor, point_is_ee: torch.Tensor) -> torch.Tensor:
+        query = flow[:, :1]  # (B, 1, N, 2)
+        moved = self.DISPLACEMENT_GAIN * (flow[:, 1:] - query)  # (B, H-1, N, 2)
+        ee = point_is_ee.float().unsqueeze(-1)  # (B, N, 1)
+        tracks = torch.cat(
+            [query[:, 0], moved.permute(0, 2, 1, 3).flatten(2), ee], dim=-1
+        )  # (B, N, 2 + 2 (H-1) + 1)
+        feats = self.point(tracks)  # (B, N, P)
+        count = ee.sum(1)  # (B, 1)
+        ee_mean = (feats * ee).sum(1) / count.clamp(min=1.0)
+        ee_track = (flow * ee.unsqueeze(1)).sum(2) / count.clamp(min=1.0).unsqueeze(1)  # (B, H, 2)
+        x = torch.cat(
+            [ee_mean, feats.mean(1), feats.amax(1), ee_track.flatten(1), (count > 0).float()],
+            dim=1,
+        )
+        return self.net(x)
+
+
+FLOW_ENCODERS = ("flat", "points")
+
+
 class WordEncoder(nn.Module):
     """`words (B, MAX_WORDS)` ids -> `(B, d)`: mean of learned word embeddings, then an MLP."""
 
@@ -134,7 +175,12 @@ class ChunkPolicy(nn.Module):
         )
         self.state_encoder = mlp(STATE_DIM, m.hidden, m.hidden)
         if cfg.cond == "flow":
-            self.cond_encoder = FlowEncoder(cfg.horizon, cfg.num_points, m.flow_hidden, m.hidden)
+            if m.flow_encoder == "points":
+                self.cond_encoder = PointFlowEncoder(cfg.horizon, m.flow_hidden, m.hidden)
+            else:
+                self.cond_encoder = FlowEncoder(
+                    cfg.horizon, cfg.num_points, m.flow_hidden, m.hidden
+                )
         elif cfg.cond == "goal":
             self.cond_encoder = ImageEncoder(m.hidden, m.gn_group_size, m.resnet_weights)
         else:

@@ -76,6 +76,14 @@ def register(subparsers) -> None:
         help="the policy's cameras O_t (default head_rgbd_sensor,hand_camera; head_fixed is an "
         "option, though the arm covers much of it once the base drives)",
     )
+    p.add_argument(
+        "--flow-encoder",
+        choices=("flat", "points"),
+        default=None,
+        help="--cond flow: how the flow is encoded: flat (one MLP over every point in grid order, "
+        "the default) or points (each point's track through a shared MLP, pooled over the hand's "
+        "points and over all)",
+    )
     add_training_arguments(p, "faf-sim eval takes each as a --policy-run")
     p.set_defaults(func=run)
 
@@ -94,6 +102,10 @@ def build_config(args: argparse.Namespace):
         cfg = replace(cfg, model=replace(cfg.model, cameras=args.cameras))
     if args.resnet_weights:
         cfg = replace(cfg, model=replace(cfg.model, resnet_weights=str(args.resnet_weights)))
+    if args.flow_encoder:
+        if args.cond != "flow":
+            raise UserError(f"--flow-encoder is for --cond flow, not --cond {args.cond}")
+        cfg = replace(cfg, model=replace(cfg.model, flow_encoder=args.flow_encoder))
     return cfg
 
 
