@@ -79,6 +79,9 @@ class BinPickingEnv(pp.PickPlaceEnv):
     def instruction(self) -> str:
         return f"Put {pp.GRASPABLES[self.target].label} in the bin."
 
+    def carried_body(self) -> int:
+        return self._objects[self.target].body_id
+
     def _evaluate(self) -> dict[str, Any]:
         obj = self._objects[self.target]
         in_bin = pp.in_box_site(self.model, self.data, self._bin_site, obj.com(self.data))

@@ -84,6 +84,9 @@ class BussingTableEnv(pp.PickPlaceEnv):
     def instruction(self) -> str:
         return f"Put {pp.GRASPABLES[self.target].label} in {LABELS[self.receptacle]}."
 
+    def carried_body(self) -> int:
+        return self._objects[self.target].body_id
+
     def _evaluate(self) -> dict[str, Any]:
         obj = self._objects[self.target]
         com = obj.com(self.data)

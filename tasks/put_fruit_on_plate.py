@@ -103,6 +103,9 @@ class PutFruitOnPlateEnv(pp.PickPlaceEnv):
             and fruit.touches(self.model, self.data, self._plate.geom_ids)
         )
 
+    def carried_body(self) -> int:
+        return self._fruits[self.target].body_id
+
     def _evaluate(self) -> dict[str, Any]:
         data = self.data
         fruit = self._fruits[self.target]

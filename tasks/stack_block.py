@@ -97,6 +97,9 @@ class StackBlockEnv(pp.PickPlaceEnv):
             and upper.up_z(self.data) > LEVEL_COS
         )
 
+    def carried_body(self) -> int:
+        return self._pick.body_id
+
     def _evaluate(self) -> dict[str, Any]:
         data = self.data
         bottom, top = self._tower

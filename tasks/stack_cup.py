@@ -120,6 +120,9 @@ class StackCupEnv(FafEnv):
                 return True
         return False
 
+    def carried_body(self) -> int:
+        return self._source_id
+
     def _evaluate(self) -> dict[str, Any]:
         source_pos = self.data.xpos[self._source_id]
         target_pos = self.data.xpos[self._target_id]

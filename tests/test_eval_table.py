@@ -333,3 +333,23 @@ def test_old_scripted_reports_without_label_or_stats_give_a_table(tmp_path, caps
     out = capsys.readouterr().out
     assert "### Conditioning and cost" in out and "### Targets" in out
     assert "| expert |        2 |                  - |" in out
+
+
+def test_lifted_table_counts_episodes_that_raised_the_carried_object(tmp_path):
+    eps = [episode("BinPicking", i, i == 2) for i in range(3)] + [episode("PushChair", 0, True)]
+    for e, lift in zip(eps, (0.12, 0.049, 0.3)):  # 5 cm or more: lifted
+        e["carried_lift_m"] = lift
+    result = eval_table(tmp_path, [learned("oracle", "oracle", eps)])
+    entry = result["policies"]["oracle"]["tasks"]["BinPicking"]
+    assert (entry["lifted"], entry["episodes"], entry["successes"]) == (2, 3, 1)
+    assert "lifted" not in result["policies"]["oracle"]["tasks"]["PushChair"]
+    markdown = (tmp_path / "table.md").read_text()
+    assert "### Carried objects lifted" in markdown
+    lines = markdown.splitlines()
+    row = next(line for line in lines if line.startswith("| oracle") and "/3" in line)
+    assert [c.strip() for c in row.strip("|").split("|")] == ["oracle", "2/3 (1)", "2/3"]
+
+
+def test_no_lifted_table_for_reports_without_lift_records(tmp_path):
+    eval_table(tmp_path, [learned("oracle", "oracle", [episode("BinPicking", 0, False)])])
+    assert "Carried objects lifted" not in (tmp_path / "table.md").read_text()

@@ -15,9 +15,9 @@ from faf_sim.agents.flow.synthetic_data import write_task_file
 from faf_sim.agents.policy import actions as A
 from faf_sim.agents.policy.actor import EpisodeActor, RunError, check_runs, flow_ade_px
 from faf_sim.agents.policy.augment import noisy_flow
-from faf_sim.agents.policy.config import FlowNoiseConfig, load_config, preset
+from faf_sim.agents.policy.config import FlowNoiseConfig, from_dict, load_config, preset
 from faf_sim.agents.policy.dataset import PolicyDataset, load_policy_demos, word_ids
-from faf_sim.agents.policy.model import ChunkPolicy, action_statistics
+from faf_sim.agents.policy.model import ChunkPolicy, PointFlowEncoder, action_statistics
 from faf_sim.agents.policy.training import resolve_config, train_policy
 from faf_sim.control.rotations import quat_from_mat
 
@@ -170,6 +170,36 @@ def test_train_policy_writes_a_run_that_predicts_chunks(policy_data, tmp_path, c
     assert record["samples"] == 6 and record["steps"] > 0
     with pytest.raises(ValueError, match="another config"):  # a resume must not mix configs
         train_policy(replace(cfg, chunk=8), policy_data, tmp_path / "run", progress=False)
+
+
+def test_point_flow_encoder_is_blind_to_the_grid_order_and_reads_the_hand_by_its_labels():
+    torch.manual_seed(0)
+    encoder = PointFlowEncoder(horizon=8, hidden=32, out_dim=16)
+    flow = torch.rand(2, 8, 100, 2) * 2 - 1
+    is_ee = torch.zeros(2, 100, dtype=torch.bool)
+    is_ee[0, :5] = True  # sample 1 has no EE point (the hand out of view at reset)
+    out = encoder(flow, is_ee)
+    perm = torch.randperm(100)
+    assert torch.allclose(encoder(flow[:, :, perm], is_ee[:, perm]), out, atol=1e-5)
+    moved = flow.clone()
+    moved[0, 1:, :5] += 0.3  # the hand's points go elsewhere: the encoding changes
+    assert not torch.allclose(encoder(moved, is_ee)[0], out[0], atol=1e-3)
+    relabelled = is_ee.clone()
+    relabelled[0, :5], relabelled[0, 50:55] = False, True  # other points are the hand
+    assert not torch.allclose(encoder(flow, relabelled)[0], out[0], atol=1e-3)
+
+
+def test_the_flow_encoder_is_a_config_choice_that_runs_keep(policy_data, tmp_path):
+    cfg = replace(tiny("flow"), model=replace(tiny("flow").model, flow_encoder="points"))
+    train_policy(cfg, policy_data, tmp_path / "run", progress=False)
+    saved = load_config(tmp_path / "run" / "config.json")
+    assert saved.model.flow_encoder == "points"
+    assert isinstance(ChunkPolicy(saved).cond_encoder, PointFlowEncoder)
+    values = json.loads((tmp_path / "run" / "config.json").read_text())
+    del values["model"]["flow_encoder"]  # a run from before the option: the flat encoder
+    assert from_dict(values).model.flow_encoder == "flat"
+    with pytest.raises(ValueError, match="flow_encoder"):
+        replace(cfg, model=replace(cfg.model, flow_encoder="graph"))
 
 
 def test_receding_horizon_executes_the_first_actions_of_each_chunk():

@@ -233,6 +233,20 @@ def _markdown(merged, task_order, ade, curves, targets, outputs) -> str:
         "",
         tables.pooled_table(merged),
         "",
+    ]
+    lifted = tables.lifted_table(merged, task_order)
+    if lifted:
+        lines += [
+            "### Carried objects lifted",
+            "",
+            "In the tasks that carry an object: episodes whose object rose 5 cm or more above "
+            "where reset left it, of all, with the successes in brackets (physical state: did "
+            "a failed episode pick the object up at all?).",
+            "",
+            lifted,
+            "",
+        ]
+    lines += [
         "### Conditioning and cost",
         "",
         "Flow ADE: the conditioning flow against the reference flow, exact EE region, px of a "

@@ -181,6 +181,18 @@ class FafEnv(gym.Env):
         """The language instruction of the current episode."""
         return ""
 
+    def carried_body(self) -> int | None:
+        """The body the task carries to a place (tasks that pick an object up), else None. Its
+        height above where reset left it is `info["carried_lift_m"]`: whether a failed episode
+        got the object off the table at all (physical state, not a success criterion)."""
+        return None
+
+    def _progress(self) -> dict[str, Any]:
+        body = self.carried_body()
+        if body is None:
+            return {}
+        return {"carried_lift_m": float(self.data.xipos[body][2] - self._carried_z0_m)}
+
     def make_expert(self, rng: np.random.Generator):
         """The task's scripted expert for the current episode: an object with `act(obs)`
         returning an ee_pose action and `done` (see faf_sim.envs.expert). It may read the
@@ -275,8 +287,10 @@ class FafEnv(gym.Env):
             self.model, self.data, C.FIXED_CAMERA, self.robot.robot_geom_ids
         )
         self._last_target_pose = self.ee_pose()
+        body = self.carried_body()
+        self._carried_z0_m = None if body is None else float(self.data.xipos[body][2])
         obs = self._get_obs()
-        info = {"instruction": self.instruction(), **self._evaluate()}
+        info = {"instruction": self.instruction(), **self._evaluate(), **self._progress()}
         if options.get("goal"):  # goal image and reference flow from an expert run on a twin
             from faf_sim.tracking.goal import goal_specification
 
@@ -297,7 +311,7 @@ class FafEnv(gym.Env):
         obs = self._get_obs()
         evaluation = self._evaluate()
         success = bool(evaluation["success"])
-        info = {**evaluation, "action_clipped": clipped, **ik_info}
+        info = {**evaluation, **self._progress(), "action_clipped": clipped, **ik_info}
         terminated = success and self.terminate_on_success
         return obs, float(success), terminated, False, info
 

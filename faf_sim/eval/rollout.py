@@ -127,7 +127,9 @@ class EpisodeResult:
     success_step: the step at which success was first seen (0 = already at reset), else None;
     error: the traceback if the episode raised (then it counts as a failure);
     stats: what a learned policy reports of the episode (its conditioning flow's ADE, policy and
-    flow ms; agents/policy/actor.EpisodeStats), None for scripted ones.
+    flow ms; agents/policy/actor.EpisodeStats), None for scripted ones;
+    carried_lift_m: in tasks that carry an object (`env.carried_body()`), the most its centre
+    of mass rose above where reset left it [m], else None: did a failed episode lift it at all?
     """
 
     task: str
@@ -139,6 +141,7 @@ class EpisodeResult:
     success_step: int | None
     error: str | None = None
     stats: dict[str, Any] | None = None
+    carried_lift_m: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -180,12 +183,15 @@ def run_episode(
         writer = Mp4Writer(video_path, fps=env.metadata.get("render_fps", 10))
         writer.append(frame())
     steps, success_step = 0, None
+    lift = info.get("carried_lift_m")
     try:
         if info.get("success"):
             success_step = 0
         while success_step is None:
             obs, _, terminated, truncated, info = env.step(actor.act(obs))
             steps += 1
+            if lift is not None:
+                lift = max(lift, float(info["carried_lift_m"]))
             if writer is not None:
                 writer.append(frame())
             if info.get("success"):
@@ -204,6 +210,7 @@ def run_episode(
         wall_s=time.perf_counter() - start,
         success_step=success_step,
         stats=actor.episode_stats() if hasattr(actor, "episode_stats") else None,
+        carried_lift_m=None if lift is None else float(lift),
     )
 
 

@@ -29,6 +29,12 @@ def wilson_interval(successes: int, episodes: int, z: float = Z_95) -> tuple[flo
     return lo, hi
 
 
+# An episode "lifted" the carried object when its centre of mass rose this far above where
+# reset left it [m]: a push or a tip-over does not raise it, and every expert carry raised it
+# more (7.9-17.2 cm on the carrying tasks' seeds 2000-2002).
+LIFTED_M = 0.05
+
+
 def task_summary(successes: int, episodes: int) -> dict[str, Any]:
     """The JSON entry of one task: episodes, successes, success_rate and ci95 (fractions)."""
     lo, hi = wilson_interval(successes, episodes)
@@ -70,6 +76,11 @@ def summarize_episodes(
         entry["mean_sim_s"] = sum(r["sim_s"] for r in records) / n
         entry["mean_wall_s"] = sum(r["wall_s"] for r in records) / n
         entry["errors"] = sum(1 for r in records if r.get("error"))
+        lifts = [r.get("carried_lift_m") for r in records]
+        if any(v is not None for v in lifts):  # a task that carries an object
+            lifted = sum(1 for v in lifts if v is not None and v >= LIFTED_M)
+            entry["lifted"] = lifted
+            entry["lifted_rate"] = lifted / n
         tasks[name] = entry
     return {
         "tasks": tasks,

@@ -121,6 +121,31 @@ def pooled_table(rows: Mapping[str, Mapping[str, Any]]) -> str:
     return markdown_table(header, body)
 
 
+def lifted_table(rows: Mapping[str, Mapping[str, Any]], task_order: Sequence[str]) -> str | None:
+    """Per row, in the tasks that carry an object: the episodes that lifted it (its centre of
+    mass 5 cm or more above where reset left it) and those that succeeded, "lifted / episodes
+    (successes)"; None if no row has a task with lift records (reports from before them)."""
+    tasks = [
+        t for t in task_order if any("lifted" in row["tasks"].get(t, {}) for row in rows.values())
+    ]
+    if not tasks:
+        return None
+    body = []
+    for name, row in rows.items():
+        cells, lifted, episodes = [], 0, 0
+        for task in tasks:
+            entry = row["tasks"].get(task, {})
+            if "lifted" not in entry:
+                cells.append(MISSING)
+                continue
+            cells.append(f"{entry['lifted']}/{entry['episodes']} ({entry['successes']})")
+            lifted += entry["lifted"]
+            episodes += entry["episodes"]
+        cells.append(f"{lifted}/{episodes}" if episodes else MISSING)
+        body.append([name, *cells])
+    return markdown_table(["Row", *tasks, "all"], body)
+
+
 def cost_table(costs: Mapping[str, Mapping[str, Any]]) -> str:
     """The conditioning and cost of each row (success_stats.conditioning_cost)."""
     header = [
