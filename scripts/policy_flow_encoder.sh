@@ -7,7 +7,8 @@
 # points by their EE labels. This trains it on the schedule of scripts/policy_training_length.sh
 # (3600 steps, snapshots 1200 and 2400; that script's run is the flat row) and scores the Oracle
 # on the validation seeds 2000+ at the three steps; then both runs' last checkpoints on the
-# carrying tasks again (their lift records), and the points run on the report seeds 1000+.
+# carrying tasks again (their lift records), and the points run on the report seeds 1000+, as
+# the Oracle and driven by Flow as Flow's flows (faf).
 #
 # The choice is made on the validation seeds only: points becomes the cpu preset's encoder if
 # its Oracle at step 3600 beats flat's there (28 of 65). The report seeds are scored after.
@@ -29,8 +30,11 @@ THREADS=${THREADS:-2}
 WORKERS=${WORKERS:-2}
 VALID_EPISODES=${VALID_EPISODES:-5}    # per task and step, seeds 2000..
 REPORT_EPISODES=${REPORT_EPISODES:-10} # seeds 1000..
+FAF_EPISODES=${FAF_EPISODES:-5}        # seeds 1000.., as the flat run's faf row
+FLOW_RUN=${FLOW_RUN:-$RUNS/flow_faf}   # the closed-loop study's Flow as Flow run (all 13 tasks)
 RUN="$RUNS/policy_points_$STEPS"
 FLAT_RUN=${FLAT_RUN:-$RUNS/policy_flow_$STEPS}  # scripts/policy_training_length.sh's run
+FLAT_EPISODES=${FLAT_EPISODES:-results/closed_loop/training_length/episodes}  # its validation rows
 CARRYING="BinPicking PutFruitOnPlate BussingTable StackCup StackBlock"
 
 if [[ $STAGE == all || $STAGE == train ]]; then
@@ -66,12 +70,29 @@ if [[ $STAGE == all || $STAGE == report ]]; then
   done
 fi
 
+if [[ $STAGE == all || $STAGE == eval_faf ]]; then  # driven by Flow as Flow's flows
+  for t in $TASKS; do
+    json="$OUT/episodes/points-faf@step${STEPS}_$t.json"
+    [[ -f $json ]] || faf-sim eval --policy faf --policy-run "$RUN" --flow-run "$FLOW_RUN" \
+      --label "points-faf@step$STEPS" --tasks "$t" --episodes "$FAF_EPISODES" --seed-start 1000 \
+      --workers "$WORKERS" --goal-cache "$RUNS/goals" --json "$json"
+  done
+fi
+
 if [[ $STAGE == all || $STAGE == table ]]; then
   faf-sim eval-table "$OUT"/episodes/points@step*_*.json --json "$OUT/validation_curve.json"
+  for step in ${SNAPSHOTS//,/ } $STEPS; do  # flat (labelled valid@step<S>) beside points
+    faf-sim eval-table "$FLAT_EPISODES"/valid@step"${step}"_*.json \
+      "$OUT"/episodes/points@step"${step}"_*.json --json "$OUT/flat_points_step$step.json"
+  done
   faf-sim eval-table "$OUT"/episodes/{points,flat}@step"$STEPS"_*.json --common-episodes \
     --json "$OUT/carrying.json"
   if compgen -G "$OUT/episodes/points-report@step${STEPS}_*.json" > /dev/null; then
     faf-sim eval-table "$OUT"/episodes/points-report@step"$STEPS"_*.json \
       --json "$OUT/report_seeds.json"
+  fi
+  if compgen -G "$OUT/episodes/points-faf@step${STEPS}_*.json" > /dev/null; then
+    faf-sim eval-table "$OUT"/episodes/points-{report,faf}@step"$STEPS"_*.json \
+      --common-episodes --json "$OUT/faf_oracle.json"
   fi
 fi

@@ -1,0 +1,120 @@
+"""Where does a pick fail? For the tasks that carry an object, per episode: the step of the
+first close command (gripper > 0.5), the grasp site's horizontal and vertical offset from the
+carried object's centre of mass then, and the object's highest lift above where reset left it.
+The object's pose is read for this diagnosis only; no policy sees it.
+
+python scripts/grasp_diagnosis.py --policy oracle --policy-run runs/policy_flow_3600 \
+    --tasks StackBlock,StackCup --seeds 2000-2004 --goal-cache runs/goals --json grasp.json
+python scripts/grasp_diagnosis.py --policy expert --tasks StackBlock --seeds 2000-2004 ...
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from pathlib import Path
+
+import numpy as np
+
+CARRYING = ("BinPicking", "PutFruitOnPlate", "BussingTable", "StackCup", "StackBlock")
+CLOSE_COMMAND = 0.5  # a gripper command above this closes the hand (0 open, 1 closed)
+C_GRIPPER = 7  # index of the gripper in an ee_pose action
+
+
+def seed_range(text: str) -> list[int]:
+    lo, _, hi = text.partition("-")
+    return list(range(int(lo), int(hi or lo) + 1))
+
+
+def episode(source, env, seed: int) -> dict:
+    """One episode of `source` on `env` from `reset(seed)`, with the close and lift record."""
+    obs, info = env.reset(seed=seed, options=source.reset_options() or None)
+    actor = source.episode(env, seed, obs, info)
+    u = env.unwrapped
+    body = u.carried_body()
+    z0 = float(u.data.xipos[body][2])
+    close, lift, steps = None, 0.0, 0
+    while True:
+        action = actor.act(obs)
+        if close is None and float(action[C_GRIPPER]) > CLOSE_COMMAND:
+            offset = u.data.site_xpos[u.robot.grasp_site_id] - u.data.xipos[body]
+            close = {
+                "close_step": steps,
+                "close_dxy_cm": 100 * float(np.hypot(*offset[:2])),
+                "close_dz_cm": 100 * float(offset[2]),
+            }
+        obs, _, terminated, truncated, info = env.step(action)
+        steps += 1
+        lift = max(lift, float(info["carried_lift_m"]))
+        if terminated or truncated:
+            break
+    return {
+        "seed": seed,
+        "success": bool(info.get("success")),
+        "steps": steps,
+        "lift_cm": 100 * lift,
+        "start_z_m": z0,
+        **(close or {"close_step": None, "close_dxy_cm": None, "close_dz_cm": None}),
+    }
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--policy", required=True, help="expert, oracle, faf, ... (faf-sim eval's)")
+    p.add_argument("--policy-run", default=None)
+    p.add_argument("--flow-run", default=None)
+    p.add_argument("--goal-cache", default=None)
+    p.add_argument("--tasks", default=",".join(CARRYING))
+    p.add_argument("--seeds", type=seed_range, default=seed_range("2000-2004"))
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--json", type=Path, required=True)
+    args = p.parse_args(argv)
+    tasks = [t for t in args.tasks.split(",") if t]
+    unknown = [t for t in tasks if t not in CARRYING]
+    if unknown:
+        p.error(f"--tasks {','.join(unknown)}: not a task that carries an object ({CARRYING})")
+
+    import gymnasium as gym
+
+    import faf_sim  # noqa: F401  (registers the tasks)
+    from faf_sim.eval.provenance import software_versions
+    from faf_sim.eval.rollout import PolicyRequest, load_policy
+    from faf_sim.registry import env_id
+
+    request = PolicyRequest(
+        args.policy,
+        args.policy_run,
+        args.flow_run,
+        threads=args.threads,
+        goal_cache=args.goal_cache,
+    )
+    source = load_policy(request)
+    rows = {}
+    for task in tasks:
+        env = gym.make(env_id(task), **source.env_kwargs())
+        rows[task] = [episode(source, env, seed) for seed in args.seeds]
+        env.close()
+        closes = [r["close_dxy_cm"] for r in rows[task] if r["close_dxy_cm"] is not None]
+        print(
+            f"{task}: closed in {len(closes)}/{len(rows[task])}, median offset at the close "
+            f"{statistics.median(closes) if closes else float('nan'):.1f} cm, lifted >= 5 cm in "
+            f"{sum(r['lift_cm'] >= 5 for r in rows[task])}, succeeded in "
+            f"{sum(r['success'] for r in rows[task])}",
+            flush=True,
+        )
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    report = {
+        "command_line": " ".join(sys.argv),
+        **software_versions(),
+        "policy": vars(request),
+        "tasks": rows,
+    }
+    args.json.write_text(json.dumps(report, indent=2) + "\n")
+    print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
