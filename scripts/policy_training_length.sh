@@ -13,8 +13,9 @@
 #   STAGE=eval bash scripts/policy_training_length.sh # only the Oracle's evaluations
 #
 # Stages: train (the policy, then the Flow as Flow run at $FLOW_RUN), eval (the Oracle's rows),
-# eval_faf (the faf row; needs $FLOW_RUN), table. Every step resumes: a training from its --out
-# (a finished one returns at once), the evals one JSON per row and task.
+# eval_faf (the faf row; needs $FLOW_RUN), report20 (both rows to 20 episodes per task), table.
+# Every step resumes: a training from its --out (a finished one returns at once), the evals one
+# JSON per row and task.
 # Never run two of them beside a 2-thread training: torch's threads then wait on each other and
 # the training goes six times slower. Two 1-thread jobs share the 2 cores well.
 set -euo pipefail
@@ -69,13 +70,32 @@ if [[ $STAGE == all || $STAGE == eval_faf ]]; then
   done
 fi
 
+if [[ $STAGE == all || $STAGE == report20 ]]; then  # the report seeds to 20 per task: 1010-1019
+  for t in $TASKS; do  # for the Oracle, and 1005-1019 for faf (its first rows have 1000-1004)
+    json="$OUT/episodes/oracle@step${STEPS}_s1010_$t.json"
+    [[ -f $json ]] || faf-sim eval --policy oracle --policy-run "$RUN" --label "oracle@step$STEPS" \
+      --tasks "$t" --episodes 10 --seed-start 1010 --workers "$WORKERS" \
+      --goal-cache "$RUNS/goals" --json "$json"
+  done
+  for t in $TASKS; do
+    json="$OUT/episodes/faf@step${STEPS}_s1005_$t.json"
+    [[ -f $json ]] || faf-sim eval --policy faf --policy-run "$RUN" --flow-run "$FLOW_RUN" \
+      --label "faf@step$STEPS" --tasks "$t" --episodes 15 --seed-start 1005 \
+      --workers "$WORKERS" --goal-cache "$RUNS/goals" --json "$json"
+  done
+fi
+
 if [[ $STAGE == all || $STAGE == table ]]; then
   shopt -s nullglob
   faf-sim eval-table "$OUT"/episodes/valid@step*_*.json --json "$OUT/validation_curve.json"
-  faf-sim eval-table "$OUT"/episodes/oracle@step"$STEPS"_*.json --json "$OUT/report_seeds.json"
+  faf-sim eval-table "$OUT"/episodes/oracle@step"$STEPS"_[A-Z]*.json --json "$OUT/report_seeds.json"
   faf_rows=("$OUT"/episodes/faf@step"$STEPS"_*.json)
   if (( ${#faf_rows[@]} )); then  # faf beside the Oracle, on the seeds both have
-    faf-sim eval-table "$OUT"/episodes/{oracle,faf}@step"$STEPS"_*.json --common-episodes \
+    faf-sim eval-table "$OUT"/episodes/{oracle,faf}@step"$STEPS"_[A-Z]*.json --common-episodes \
       --json "$OUT/faf_oracle.json"
+  fi
+  if compgen -G "$OUT/episodes/faf@step${STEPS}_s1005_*.json" > /dev/null; then  # 20 per task
+    faf-sim eval-table "$OUT"/episodes/{oracle,faf}@step"$STEPS"_*.json --common-episodes \
+      --json "$OUT/faf_oracle_20.json"
   fi
 fi

@@ -336,12 +336,14 @@ def test_old_scripted_reports_without_label_or_stats_give_a_table(tmp_path, caps
 
 
 def test_lifted_table_counts_episodes_that_raised_the_carried_object(tmp_path):
-    eps = [episode("BinPicking", i, i == 2) for i in range(3)] + [episode("PushChair", 0, True)]
-    for e, lift in zip(eps, (0.12, 0.049, 0.3)):  # 5 cm or more: lifted
+    eps = [episode("BinPicking", i, i in (2, 3)) for i in range(4)]
+    eps.append(episode("PushChair", 0, True))
+    for e, lift in zip(eps, (0.12, 0.049, 0.3)):  # 5 cm or more: lifted; seed 3: an older eval's
         e["carried_lift_m"] = lift
     result = eval_table(tmp_path, [learned("oracle", "oracle", eps)])
     entry = result["policies"]["oracle"]["tasks"]["BinPicking"]
-    assert (entry["lifted"], entry["episodes"], entry["successes"]) == (2, 3, 1)
+    assert (entry["lifted"], entry["lift_episodes"], entry["lift_episode_successes"]) == (2, 3, 1)
+    assert (entry["episodes"], entry["successes"]) == (4, 2)
     assert "lifted" not in result["policies"]["oracle"]["tasks"]["PushChair"]
     markdown = (tmp_path / "table.md").read_text()
     assert "### Carried objects lifted" in markdown

@@ -240,8 +240,9 @@ def _markdown(merged, task_order, ade, curves, targets, outputs) -> str:
             "### Carried objects lifted",
             "",
             "In the tasks that carry an object: episodes whose object rose 5 cm or more above "
-            "where reset left it, of all, with the successes in brackets (physical state: did "
-            "a failed episode pick the object up at all?).",
+            "where reset left it, of the episodes with a lift record (evals from before it have "
+            "none), with their successes in brackets (physical state: did a failed episode pick "
+            "the object up at all?).",
             "",
             lifted,
             "",

@@ -76,11 +76,13 @@ def summarize_episodes(
         entry["mean_sim_s"] = sum(r["sim_s"] for r in records) / n
         entry["mean_wall_s"] = sum(r["wall_s"] for r in records) / n
         entry["errors"] = sum(1 for r in records if r.get("error"))
-        lifts = [r.get("carried_lift_m") for r in records]
-        if any(v is not None for v in lifts):  # a task that carries an object
-            lifted = sum(1 for v in lifts if v is not None and v >= LIFTED_M)
+        recorded = [r for r in records if r.get("carried_lift_m") is not None]
+        if recorded:  # a task that carries an object (episodes of older evals have no record)
+            lifted = sum(1 for r in recorded if r["carried_lift_m"] >= LIFTED_M)
+            entry["lift_episodes"] = len(recorded)
             entry["lifted"] = lifted
-            entry["lifted_rate"] = lifted / n
+            entry["lifted_rate"] = lifted / len(recorded)
+            entry["lift_episode_successes"] = sum(bool(r["success"]) for r in recorded)
         tasks[name] = entry
     return {
         "tasks": tasks,

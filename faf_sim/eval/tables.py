@@ -122,9 +122,10 @@ def pooled_table(rows: Mapping[str, Mapping[str, Any]]) -> str:
 
 
 def lifted_table(rows: Mapping[str, Mapping[str, Any]], task_order: Sequence[str]) -> str | None:
-    """Per row, in the tasks that carry an object: the episodes that lifted it (its centre of
-    mass 5 cm or more above where reset left it) and those that succeeded, "lifted / episodes
-    (successes)"; None if no row has a task with lift records (reports from before them)."""
+    """Per row, in the tasks that carry an object: of the episodes with a lift record (reports
+    from before it have none), those that lifted it (its centre of mass 5 cm or more above
+    where reset left it) and those that succeeded, "lifted / recorded (successes)"; None if no
+    row has a task with lift records."""
     tasks = [
         t for t in task_order if any("lifted" in row["tasks"].get(t, {}) for row in rows.values())
     ]
@@ -138,9 +139,10 @@ def lifted_table(rows: Mapping[str, Mapping[str, Any]], task_order: Sequence[str
             if "lifted" not in entry:
                 cells.append(MISSING)
                 continue
-            cells.append(f"{entry['lifted']}/{entry['episodes']} ({entry['successes']})")
+            recorded, successes = entry["lift_episodes"], entry["lift_episode_successes"]
+            cells.append(f"{entry['lifted']}/{recorded} ({successes})")
             lifted += entry["lifted"]
-            episodes += entry["episodes"]
+            episodes += recorded
         cells.append(f"{lifted}/{episodes}" if episodes else MISSING)
         body.append([name, *cells])
     return markdown_table(["Row", *tasks, "all"], body)
