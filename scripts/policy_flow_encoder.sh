@@ -43,12 +43,10 @@ if [[ $STAGE == all || $STAGE == train ]]; then
 fi
 
 mkdir -p "$OUT/episodes"
-TASKS=$(python -c "from faf_sim.registry import tasks; print(' '.join(tasks(benchmark_only=True)))")
-one() {  # POLICY LABEL POLICY_RUN SEED_START EPISODES TASK
-  local json="$OUT/episodes/$2_$6.json"
-  [[ -f $json ]] || faf-sim eval --policy "$1" --policy-run "$3" --label "$2" --tasks "$6" \
-    --episodes "$5" --seed-start "$4" --workers "$WORKERS" --goal-cache "$RUNS/goals" \
-    --json "$json"
+source scripts/study_eval.sh
+TASKS=$BENCHMARK_TASKS
+one() {  # POLICY LABEL POLICY_RUN SEED_START EPISODES TASK [eval options]: into <LABEL>_<TASK>
+  eval_once "$OUT/episodes/$2_$6.json" "$@"
 }
 
 if [[ $STAGE == all || $STAGE == eval ]]; then
@@ -72,10 +70,7 @@ fi
 
 if [[ $STAGE == all || $STAGE == eval_faf ]]; then  # driven by Flow as Flow's flows
   for t in $TASKS; do
-    json="$OUT/episodes/points-faf@step${STEPS}_$t.json"
-    [[ -f $json ]] || faf-sim eval --policy faf --policy-run "$RUN" --flow-run "$FLOW_RUN" \
-      --label "points-faf@step$STEPS" --tasks "$t" --episodes "$FAF_EPISODES" --seed-start 1000 \
-      --workers "$WORKERS" --goal-cache "$RUNS/goals" --json "$json"
+    one faf "points-faf@step$STEPS" "$RUN" 1000 "$FAF_EPISODES" "$t" --flow-run "$FLOW_RUN"
   done
 fi
 

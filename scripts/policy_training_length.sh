@@ -42,13 +42,10 @@ if [[ $STAGE == all || $STAGE == train ]]; then
 fi
 
 mkdir -p "$OUT/episodes"
-TASKS=$(python -c "from faf_sim.registry import tasks; print(' '.join(tasks(benchmark_only=True)))")
-one() {  # POLICY LABEL POLICY_RUN SEED_START EPISODES TASK [eval options]
-  local json="$OUT/episodes/$2_$6.json" policy=$1 label=$2 run=$3 start=$4 episodes=$5 task=$6
-  shift 6
-  [[ -f $json ]] || faf-sim eval --policy "$policy" --policy-run "$run" --label "$label" \
-    --tasks "$task" --episodes "$episodes" --seed-start "$start" --workers "$WORKERS" \
-    --goal-cache "$RUNS/goals" --json "$json" ${EVAL_THREADS:+--threads "$EVAL_THREADS"} "$@"
+source scripts/study_eval.sh
+TASKS=$BENCHMARK_TASKS
+one() {  # POLICY LABEL POLICY_RUN SEED_START EPISODES TASK [eval options]: into <LABEL>_<TASK>
+  eval_once "$OUT/episodes/$2_$6.json" "$@" ${EVAL_THREADS:+--threads "$EVAL_THREADS"}
 }
 
 if [[ $STAGE == all || $STAGE == eval ]]; then
@@ -72,16 +69,12 @@ fi
 
 if [[ $STAGE == all || $STAGE == report20 ]]; then  # the report seeds to 20 per task: 1010-1019
   for t in $TASKS; do  # for the Oracle, and 1005-1019 for faf (its first rows have 1000-1004)
-    json="$OUT/episodes/oracle@step${STEPS}_s1010_$t.json"
-    [[ -f $json ]] || faf-sim eval --policy oracle --policy-run "$RUN" --label "oracle@step$STEPS" \
-      --tasks "$t" --episodes 10 --seed-start 1010 --workers "$WORKERS" \
-      --goal-cache "$RUNS/goals" --json "$json"
+    eval_once "$OUT/episodes/oracle@step${STEPS}_s1010_$t.json" oracle "oracle@step$STEPS" \
+      "$RUN" 1010 10 "$t"
   done
   for t in $TASKS; do
-    json="$OUT/episodes/faf@step${STEPS}_s1005_$t.json"
-    [[ -f $json ]] || faf-sim eval --policy faf --policy-run "$RUN" --flow-run "$FLOW_RUN" \
-      --label "faf@step$STEPS" --tasks "$t" --episodes 15 --seed-start 1005 \
-      --workers "$WORKERS" --goal-cache "$RUNS/goals" --json "$json"
+    eval_once "$OUT/episodes/faf@step${STEPS}_s1005_$t.json" faf "faf@step$STEPS" "$RUN" 1005 \
+      15 "$t" --flow-run "$FLOW_RUN"
   done
 fi
 

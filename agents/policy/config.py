@@ -16,6 +16,7 @@ from faf_sim.robot import constants as C
 from ..common.train_config import TrainConfig, build_dataclass
 
 CONDITIONS = ("flow", "goal", "lang")
+FLOW_ENCODERS = ("flat", "points")  # PolicyModelConfig.flow_encoder (agents/policy/model.py)
 
 
 @dataclass(frozen=True)
@@ -80,9 +81,9 @@ class PolicyConfig:
             raise ValueError(f"unknown conditioning {self.cond!r}; expected one of {CONDITIONS}")
         if not 1 <= self.execute <= self.chunk:
             raise ValueError(f"execute {self.execute} must be in 1..chunk ({self.chunk})")
-        if self.model.flow_encoder not in ("flat", "points"):
+        if self.model.flow_encoder not in FLOW_ENCODERS:
             raise ValueError(
-                f"unknown flow_encoder {self.model.flow_encoder!r}; expected 'flat' or 'points'"
+                f"unknown flow_encoder {self.model.flow_encoder!r}; expected one of {FLOW_ENCODERS}"
             )
         if self.ode_steps < 1:
             raise ValueError(f"ode_steps must be >= 1, got {self.ode_steps}")

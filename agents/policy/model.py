@@ -145,8 +145,6 @@ class PointFlowEncoder(nn.Module):
         return self.net(x)
 
 
-FLOW_ENCODERS = ("flat", "points")
-
 
 class WordEncoder(nn.Module):
     """`words (B, MAX_WORDS)` ids -> `(B, d)`: mean of learned word embeddings, then an MLP."""

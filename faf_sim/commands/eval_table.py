@@ -213,6 +213,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _markdown(merged, task_order, ade, curves, targets, outputs) -> str:
+    from faf_sim.eval import success_stats as stats
     from faf_sim.eval import tables
 
     def link(option: str) -> str:
@@ -239,7 +240,8 @@ def _markdown(merged, task_order, ade, curves, targets, outputs) -> str:
         lines += [
             "### Carried objects lifted",
             "",
-            "In the tasks that carry an object: episodes whose object rose 5 cm or more above "
+            f"In the tasks that carry an object: episodes whose object rose "
+            f"{100 * stats.LIFTED_M:g} cm or more above "
             "where reset left it, of the episodes with a lift record (evals from before it have "
             "none), with their successes in brackets (physical state: did a failed episode pick "
             "the object up at all?).",
