@@ -217,6 +217,7 @@ MISTAKES = [
     ("train-policy --data {data} --out {file}", "--out {file}: is a file, not a directory"),
     ("train-policy --data {data} --cameras eye --out {new}", "name distinct cameras of"),
     ("train-policy --data {data} --resnet-weights {new}/w.pt --out {new}", "no such file"),
+    ("train-policy --data {data} --image-size 8 --out {new}", "argument --image-size: 8 px is no"),
     # bench, bench-flow
     ("bench --steps 0", "argument --steps: 0 is not >= 1"),
     ("bench --runs -1", "argument --runs: -1 is not >= 1"),

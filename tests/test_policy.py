@@ -16,7 +16,12 @@ from faf_sim.agents.policy import actions as A
 from faf_sim.agents.policy.actor import EpisodeActor, RunError, check_runs, flow_ade_px
 from faf_sim.agents.policy.augment import noisy_flow
 from faf_sim.agents.policy.config import FlowNoiseConfig, from_dict, load_config, preset
-from faf_sim.agents.policy.dataset import PolicyDataset, load_policy_demos, word_ids
+from faf_sim.agents.policy.dataset import (
+    DataError,
+    PolicyDataset,
+    load_policy_demos,
+    word_ids,
+)
 from faf_sim.agents.policy.model import ChunkPolicy, PointFlowEncoder, action_statistics
 from faf_sim.agents.policy.training import resolve_config, train_policy
 from faf_sim.control.rotations import quat_from_mat
@@ -158,6 +163,17 @@ def test_dataset_samples_hold_the_chunk_and_its_padding(policy_data):
     assert sample["head_rgbd_sensor"].shape == (3, 16, 16) and sample["flow"].shape == (8, 100, 2)
 
 
+def test_observations_take_the_configured_size_and_never_more_than_the_data_has(policy_data):
+    cfg = tiny("flow")
+    sized = replace(cfg, model=replace(cfg.model, image_size=R_PX))
+    demos = load_policy_demos(policy_data, sized)
+    assert demos.images["hand_camera"].shape[1:] == (3, R_PX, R_PX)
+    assert demos.goal.shape[1:] == (3, R_PX, R_PX)
+    upsampled = replace(cfg, model=replace(cfg.model, image_size=2 * R_PX))
+    with pytest.raises(DataError, match=f"images are {R_PX} px, smaller than the policy's 64"):
+        load_policy_demos(policy_data, upsampled)
+
+
 @pytest.mark.parametrize("cond", ["flow", "goal", "lang"])
 def test_train_policy_writes_a_run_that_predicts_chunks(policy_data, tmp_path, cond):
     cfg = tiny(cond)
@@ -253,6 +269,7 @@ def test_bad_runs_are_refused_before_any_episode(policy_data, tmp_path):
     train_flow(flow_cfg, other, tmp_path / "flow64", progress=False)
     with pytest.raises(RunError, match="trained on images of \\[64\\] px"):
         check_runs("faf", policy_run, tmp_path / "flow64")
+
     # runs whose demos came from two MuJoCo versions, and demos of another than this install's
     def set_data_mujoco(run, version):
         path = run / "train_data.json"

@@ -109,7 +109,7 @@ def is_policy_config(values: dict) -> bool:
 
 
 def preset(name: str, cond: str = "flow") -> PolicyConfig:
-    """`cpu`: 64 px, DiT 256 x 4, trains within the hour on this 2-core machine.
+    """`cpu`: 32 px, DiT 256 x 4, trains within the hour on this 2-core machine.
     `paper`: 256 px observations, DiT 1024 x 12, paper Table 5's optimisation.
     `tiny`: 16 px, DiT 64 x 1, for tests."""
     if name == "cpu":

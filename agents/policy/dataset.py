@@ -158,6 +158,11 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
         raise DataError(f"{data_dir} has no demos for tasks {list(tasks)}")
     if len(sizes) > 1:
         raise DataError(f"{data_dir} mixes image sizes {sorted(sizes)}: collect one size")
+    if size > min(sizes):
+        raise DataError(
+            f"its images are {min(sizes)} px, smaller than the policy's {size} px observations: "
+            f"collect with --image-size {size} or more, or train with --image-size {min(sizes)}"
+        )
     if len({json.dumps(e, sort_keys=True) for e in envs.values()}) > 1:
         raise DataError(f"{data_dir} mixes env settings across tasks: {envs}")
     frames = np.array([len(s) for s in cols["state"]])

@@ -42,6 +42,16 @@ def _fraction(text: str) -> float:
     return value
 
 
+def _image_size(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 16 <= value <= 512:
+        raise argparse.ArgumentTypeError(f"{value} px is not in 16..512")
+    return value
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "train-policy",
@@ -84,6 +94,13 @@ def register(subparsers) -> None:
         "the default) or points (each point's track through a shared MLP, pooled over the hand's "
         "points and over all)",
     )
+    p.add_argument(
+        "--image-size",
+        type=_image_size,
+        default=None,
+        help="side of the observation images the encoders see [px] (the preset's: cpu 32, "
+        "paper 256); at most the data's image size",
+    )
     add_training_arguments(p, "faf-sim eval takes each as a --policy-run")
     p.set_defaults(func=run)
 
@@ -100,6 +117,8 @@ def build_config(args: argparse.Namespace):
         cfg = replace(cfg, flow_noise=replace(cfg.flow_noise, prob=args.flow_noise_prob))
     if args.cameras:
         cfg = replace(cfg, model=replace(cfg.model, cameras=args.cameras))
+    if args.image_size:
+        cfg = replace(cfg, model=replace(cfg.model, image_size=args.image_size))
     if args.resnet_weights:
         cfg = replace(cfg, model=replace(cfg.model, resnet_weights=str(args.resnet_weights)))
     if args.flow_encoder:
