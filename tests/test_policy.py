@@ -295,6 +295,31 @@ def test_policy_prediction_is_seeded(policy_data):
     assert a.shape == (1, cfg.chunk, A.ACTION_DIM) and torch.equal(a, b) and not torch.equal(a, c)
 
 
+def test_prediction_with_the_modulations_computed_once_is_the_euler_ode_of_velocity(
+    policy_data,
+):
+    cfg = tiny("flow")
+    demos = load_policy_demos(policy_data, cfg)
+    cfg = resolve_config(cfg, demos)
+    model = ChunkPolicy(cfg).eval()
+    torch.manual_seed(0)
+    with torch.no_grad():  # adaLN-Zero starts at zero: give the modulations something to do
+        for block in list(model.trunk.blocks) + [model.trunk.final]:
+            block.adaLN_modulation[-1].weight.normal_(0.0, 0.1)
+        model.trunk.final.linear.weight.normal_(0.0, 0.1)
+    batch = {k: v[None] for k, v in PolicyDataset(demos, cfg)[5].items() if k != "actions"}
+    steps = 4
+    chunk = model.predict(batch, steps=steps, generator=torch.Generator().manual_seed(3))
+    with torch.inference_mode():  # the same ODE, one trunk call with its conditioning per step
+        context = model.context(batch)
+        a = torch.randn(chunk.shape, generator=torch.Generator().manual_seed(3))
+        for i in range(steps):
+            a = a + model.velocity(a, torch.full((1,), i / steps), context) / steps
+        reference = model.action_norm.inverse(a)
+    assert torch.allclose(chunk, reference, atol=1e-5)
+    assert not torch.allclose(chunk, model.action_norm.inverse(torch.randn(chunk.shape)))
+
+
 @pytest.mark.slow
 def test_a_policy_trained_on_one_demo_replays_its_seed_to_success(tmp_path):
     """The whole closed loop on the smallest case: one ReachTarget demo (seed 7) collected,

@@ -100,9 +100,15 @@ class DiTBlock(nn.Module):
         nn.init.zeros_(self.adaLN_modulation[-1].weight)
         nn.init.zeros_(self.adaLN_modulation[-1].bias)
 
-    def forward(self, x, c, mask=None, cache=None, layer=0):
-        """x (B, L, d); c (B, L, d) or (B, 1, d)."""
-        shift1, scale1, gate1, shift2, scale2, gate2 = self.adaLN_modulation(c).chunk(6, dim=-1)
+    def modulation(self, c: torch.Tensor) -> torch.Tensor:
+        """c (..., d) -> (..., 6 d): the block's shifts, scales and gates for conditioning c."""
+        return self.adaLN_modulation(c)
+
+    def forward(self, x, c, mask=None, cache=None, layer=0, modulation=None):
+        """x (B, L, d); c (B, L, d) or (B, 1, d); or, in place of c, its `modulation(c)`."""
+        if modulation is None:
+            modulation = self.modulation(c)
+        shift1, scale1, gate1, shift2, scale2, gate2 = modulation.chunk(6, dim=-1)
         x = x + gate1 * self.attn(modulate(self.norm1(x), shift1, scale1), mask, cache, layer)
         return x + gate2 * self.mlp(modulate(self.norm2(x), shift2, scale2))
 
@@ -117,8 +123,14 @@ class FinalLayer(nn.Module):
             nn.init.zeros_(layer.weight)
             nn.init.zeros_(layer.bias)
 
-    def forward(self, x, c):
-        shift, scale = self.adaLN_modulation(c).chunk(2, dim=-1)
+    def modulation(self, c: torch.Tensor) -> torch.Tensor:
+        """c (..., d) -> (..., 2 d): the shift and scale for conditioning c."""
+        return self.adaLN_modulation(c)
+
+    def forward(self, x, c, modulation=None):
+        if modulation is None:
+            modulation = self.modulation(c)
+        shift, scale = modulation.chunk(2, dim=-1)
         return self.linear(modulate(self.norm(x), shift, scale))
 
 
@@ -151,16 +163,36 @@ class DiT(nn.Module):
     def new_cache(self) -> KVCache:
         return KVCache(self.depth)
 
-    def forward(self, tokens, cond, positions=None, mask=None, cache: KVCache | None = None):
-        """tokens (B, L, in_dim); cond (B, L, d) or (B, d); positions (L,) long step indices;
+    def modulations(self, cond: torch.Tensor) -> list[torch.Tensor]:
+        """Every block's adaLN-Zero modulation (and the final layer's, last) for `cond (..., d)`.
+
+        For a sampler that calls the trunk many times with conditionings it knows in advance
+        (the policy's ODE: one context, a fixed grid of times), computing them all at once, as
+        `(B, steps, ·)` rows, takes depth + 1 small matrix products per call off every step;
+        step i then passes `[m[:, i : i + 1] for m in modulations]` to `forward`."""
+        return [block.modulation(cond) for block in self.blocks] + [self.final.modulation(cond)]
+
+    def forward(
+        self,
+        tokens,
+        cond=None,
+        positions=None,
+        mask=None,
+        cache: KVCache | None = None,
+        modulations: list[torch.Tensor] | None = None,
+    ):
+        """tokens (B, L, in_dim); cond (B, L, d) or (B, d), or in its place `modulations`
+        (`self.modulations(cond)` with cond (B, L|1, d)); positions (L,) long step indices;
         mask (L, L_total) bool (True = may attend) or None (full attention over L_total)."""
         x = self.in_proj(tokens)  # (B, L, d)
         if self.pos_embed is not None:
             if positions is None:
                 raise ValueError("this trunk has a position table: pass positions")
             x = x + self.pos_embed[positions]
-        if cond.dim() == 2:
-            cond = cond[:, None]  # (B, 1, d)
+        if modulations is None:
+            if cond.dim() == 2:
+                cond = cond[:, None]  # (B, 1, d)
+            modulations = self.modulations(cond)
         for layer, block in enumerate(self.blocks):
-            x = block(x, cond, mask, cache, layer)
-        return self.final(x, cond)
+            x = block(x, None, mask, cache, layer, modulation=modulations[layer])
+        return self.final(x, None, modulation=modulations[-1])

@@ -53,14 +53,18 @@ def benchmark(preset_name: str = "cpu", repeats: int = 20, warmup: int = 3, ode_
     batch = random_batch(model, generator)
     context = model.context(batch)
     chunk = torch.randn(1, cfg.chunk, ACTION_DIM, generator=generator)
-    r = torch.full((1,), 0.5)
+    step = model.trunk.modulations(context[:, None])  # one ODE step's, as predict has them
     flow_cfg = flow_preset(preset_name)
     flow_model = build_model(flow_cfg).eval()
     flow_input = flow_batch(flow_cfg)
     return {
         "policy_ms": _median_ms(lambda: model.predict(batch), repeats, warmup),
         "observation_ms": _median_ms(lambda: model.context(batch), repeats, warmup),
-        "trunk_call_ms": _median_ms(lambda: model.velocity(chunk, r, context), repeats, warmup),
+        "trunk_call_ms": _median_ms(
+            lambda: model.trunk(chunk, positions=model.positions, modulations=step),
+            repeats,
+            warmup,
+        ),
         "ode_steps": cfg.ode_steps,
         "cameras": list(cfg.model.cameras),
         "image_px": cfg.model.image_size,

@@ -236,9 +236,15 @@ class ChunkPolicy(nn.Module):
         b = context.shape[0]
         shape = (b, self.cfg.chunk, ACTION_DIM)
         a = torch.randn(shape, generator=generator, device=context.device)
+        # the conditionings of all `steps` times are known now: their adaLN modulations are
+        # computed in one product per block, not one per block and step (`velocity` per step
+        # gives the same chunk to float rounding)
+        r = torch.arange(steps, device=context.device, dtype=torch.float32) / steps
+        cond = context[:, None] + self.time_embed(r * TIME_SCALE)[None]  # (B, steps, d)
+        modulations = self.trunk.modulations(cond)
         for i in range(steps):
-            r = torch.full((b,), i / steps, device=context.device)
-            a = a + self.velocity(a, r, context) / steps
+            step = [m[:, i : i + 1] for m in modulations]
+            a = a + self.trunk(a, positions=self.positions, modulations=step) / steps
         return self.action_norm.inverse(a)
 
 
