@@ -391,3 +391,13 @@ def test_a_user_error_is_one_line_but_a_bug_keeps_its_traceback(monkeypatch, cap
     monkeypatch.setattr(bench, "run", crash)
     with pytest.raises(KeyError, match="a bug of faf-sim"):
         main(["bench"])
+
+
+def test_a_finished_run_rerun_says_it_had_nothing_to_train_not_a_nan_loss():
+    from faf_sim.commands.training_args import summary_line
+
+    assert summary_line("faf", {"step": 30, "loss": 0.0123456}) == (
+        "trained faf to step 30, last loss 0.01235"
+    )
+    again = summary_line("faf", {"step": 30, "loss": float("nan")})
+    assert again == "faf: trained to step 30 already, nothing left to train"

@@ -20,6 +20,7 @@ from faf_sim.commands.errors import (
 from faf_sim.commands.training_args import (
     add_training_arguments,
     check_snapshot_steps,
+    summary_line,
     train_overrides,
 )
 
@@ -207,5 +208,5 @@ def run(args: argparse.Namespace) -> int:
         snapshot_steps=args.snapshot_steps,
         data=data,
     )
-    print(f"trained {args.method} to step {summary['step']}, last loss {summary['loss']:.5f}")
+    print(summary_line(args.method, summary))
     return 0

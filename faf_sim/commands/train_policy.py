@@ -15,6 +15,7 @@ from faf_sim.commands.errors import (
 from faf_sim.commands.training_args import (
     add_training_arguments,
     check_snapshot_steps,
+    summary_line,
     train_overrides,
 )
 
@@ -169,8 +170,5 @@ def run(args: argparse.Namespace) -> int:
         split=args.split,
         prepared=prepared,
     )
-    print(
-        f"trained the {args.cond}-conditioned policy to step {summary['step']}, last loss "
-        f"{summary['loss']:.5f}"
-    )
+    print(summary_line(f"the {args.cond}-conditioned policy", summary))
     return 0

@@ -69,3 +69,12 @@ def check_snapshot_steps(args: argparse.Namespace, steps: int) -> None:
             f"--snapshot-steps {','.join(map(str, outside))}: not in 1..{steps - 1} (step "
             f"{steps}, the last, is the run itself)"
         )
+
+
+def summary_line(what: str, summary: dict) -> str:
+    """The last line of train-flow / train-policy: the step reached and the last batch's loss,
+    or, for a run that had reached its steps before this call, that nothing was trained."""
+    loss = summary["loss"]
+    if loss != loss:  # NaN: no step ran
+        return f"{what}: trained to step {summary['step']} already, nothing left to train"
+    return f"trained {what} to step {summary['step']}, last loss {loss:.5f}"
