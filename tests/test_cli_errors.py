@@ -396,8 +396,8 @@ def test_a_user_error_is_one_line_but_a_bug_keeps_its_traceback(monkeypatch, cap
 def test_a_finished_run_rerun_says_it_had_nothing_to_train_not_a_nan_loss():
     from faf_sim.commands.training_args import summary_line
 
-    assert summary_line("faf", {"step": 30, "loss": 0.0123456}) == (
+    assert summary_line("faf", {"step": 30, "loss": 0.0123456, "steps_run": 10}) == (
         "trained faf to step 30, last loss 0.01235"
     )
-    again = summary_line("faf", {"step": 30, "loss": float("nan")})
+    again = summary_line("faf", {"step": 30, "loss": float("nan"), "steps_run": 0})
     assert again == "faf: trained to step 30 already, nothing left to train"

@@ -184,6 +184,10 @@ def test_train_policy_writes_a_run_that_predicts_chunks(policy_data, tmp_path, c
     assert bool(saved.vocabulary) == (cond == "lang")
     record = json.loads((tmp_path / "run" / "train_data.json").read_text())
     assert record["samples"] == 6 and record["steps"] > 0
+    kept = (tmp_path / "run" / "train_summary.json").read_text()
+    again = train_policy(cfg, policy_data, tmp_path / "run", progress=False)  # finished: a no-op
+    assert again["steps_run"] == 0 and again["step"] == 3
+    assert (tmp_path / "run" / "train_summary.json").read_text() == kept  # its loss, not NaN
     with pytest.raises(ValueError, match="another config"):  # a resume must not mix configs
         train_policy(replace(cfg, chunk=8), policy_data, tmp_path / "run", progress=False)
 

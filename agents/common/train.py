@@ -96,7 +96,8 @@ def train(
     progress: bool = True,
     snapshot_steps=(),
 ) -> dict:
-    """Train (or resume) the run in `out_dir`; returns `{"step", "loss"}` at the end.
+    """Train (or resume) the run in `out_dir`; returns `{"step", "loss", "steps_run"}` at the
+    end (`steps_run`: the steps this call trained; `loss` NaN when it trained none).
 
     cfg: the run's config, a frozen dataclass with `train` (a TrainConfig), `to_dict()` and
         `to_json(path)`; a resume with another config is refused.
@@ -206,6 +207,7 @@ def train(
                         csv.DictWriter(f, LOG_FIELDS).writerow(snapshot_row)
 
     end = tc.steps if stop_after is None else min(tc.steps, stop_after)
+    first_step = step
     bar = tqdm(total=tc.steps, initial=step, disable=not progress or rank != 0, desc="train")
     window, t_window, t0 = [], time.perf_counter(), time.perf_counter()
     last_loss = float("nan")
@@ -259,9 +261,9 @@ def train(
             if step >= end:
                 break
     bar.close()
-    summary = {"step": step, "loss": last_loss}
+    summary = {"step": step, "loss": last_loss, "steps_run": step - first_step}
     if torch.device(device).type == "cuda":  # what a GPU run needs to know before scaling up
         summary["max_memory_allocated_gib"] = torch.cuda.max_memory_allocated(device) / 2**30
-    if rank == 0:
+    if rank == 0 and summary["steps_run"]:  # a call that trained nothing keeps the record
         (out / "train_summary.json").write_text(json.dumps(summary) + "\n")
     return summary
