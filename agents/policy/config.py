@@ -109,16 +109,17 @@ def is_policy_config(values: dict) -> bool:
 
 
 def preset(name: str, cond: str = "flow") -> PolicyConfig:
-    """`cpu`: 32 px, DiT 256 x 4, trains within the hour on this 2-core machine.
+    """`cpu`: 64 px, DiT 256 x 4, trains within the hour on this 2-core machine (64 px
+    observations since results/closed_loop/image_size/; its runs before were 32 px, shift 3).
     `paper`: 256 px observations, DiT 1024 x 12, paper Table 5's optimisation.
     `tiny`: 16 px, DiT 64 x 1, for tests."""
     if name == "cpu":
         return PolicyConfig(
             preset="cpu",
             cond=cond,
-            model=PolicyModelConfig(image_size=32),
+            model=PolicyModelConfig(image_size=64),
             train=TrainConfig(
-                steps=1800, batch_size=64, lr=3e-4, warmup_steps=180, shift_px=3, ckpt_every=200
+                steps=1800, batch_size=64, lr=3e-4, warmup_steps=180, shift_px=6, ckpt_every=200
             ),
         )
     if name == "paper":
