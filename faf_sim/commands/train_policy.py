@@ -33,24 +33,24 @@ def _policy_cameras(text: str) -> tuple[str, ...]:
     return cameras
 
 
-def _fraction(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"{value} is not in [0, 1]")
-    return value
+def _in_range(cast, low, high, interval: str):
+    """An argparse type: `cast(text)` within [low, high], else the value and `interval`."""
+    kind = "an integer" if cast is int else "a number"
+
+    def parse(text: str):
+        try:
+            value = cast(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {kind}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{value} {interval}")
+        return value
+
+    return parse
 
 
-def _image_size(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if not 16 <= value <= 512:
-        raise argparse.ArgumentTypeError(f"{value} px is not in 16..512")
-    return value
+_fraction = _in_range(float, 0.0, 1.0, "is not in [0, 1]")
+_image_size = _in_range(int, 16, 512, "px is not in 16..512")
 
 
 def register(subparsers) -> None:
