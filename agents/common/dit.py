@@ -104,10 +104,8 @@ class DiTBlock(nn.Module):
         """c (..., d) -> (..., 6 d): the block's shifts, scales and gates for conditioning c."""
         return self.adaLN_modulation(c)
 
-    def forward(self, x, c, mask=None, cache=None, layer=0, modulation=None):
-        """x (B, L, d); c (B, L, d) or (B, 1, d); or, in place of c, its `modulation(c)`."""
-        if modulation is None:
-            modulation = self.modulation(c)
+    def forward(self, x, modulation, mask=None, cache=None, layer=0):
+        """x (B, L, d); modulation (B, L|1, 6 d), `self.modulation(c)` of the conditioning."""
         shift1, scale1, gate1, shift2, scale2, gate2 = modulation.chunk(6, dim=-1)
         x = x + gate1 * self.attn(modulate(self.norm1(x), shift1, scale1), mask, cache, layer)
         return x + gate2 * self.mlp(modulate(self.norm2(x), shift2, scale2))
@@ -127,9 +125,8 @@ class FinalLayer(nn.Module):
         """c (..., d) -> (..., 2 d): the shift and scale for conditioning c."""
         return self.adaLN_modulation(c)
 
-    def forward(self, x, c, modulation=None):
-        if modulation is None:
-            modulation = self.modulation(c)
+    def forward(self, x, modulation):
+        """x (B, L, d); modulation (B, L|1, 2 d), `self.modulation(c)` of the conditioning."""
         shift, scale = modulation.chunk(2, dim=-1)
         return self.linear(modulate(self.norm(x), shift, scale))
 
@@ -194,5 +191,5 @@ class DiT(nn.Module):
                 cond = cond[:, None]  # (B, 1, d)
             modulations = self.modulations(cond)
         for layer, block in enumerate(self.blocks):
-            x = block(x, None, mask, cache, layer, modulation=modulations[layer])
-        return self.final(x, None, modulation=modulations[-1])
+            x = block(x, modulations[layer], mask, cache, layer)
+        return self.final(x, modulations[-1])
