@@ -137,6 +137,13 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
                             f"{files[task]} has no {key}: collect the policy's data with "
                             f"--cameras head_fixed,{','.join(cfg.model.cameras)}"
                         )
+                    side = g[key].shape[1]
+                    if side < size:  # refused before any image is resized, not upsampled
+                        raise DataError(
+                            f"{files[task]}: its images are {side} px, smaller than the policy's "
+                            f"{size} px observations: collect with --image-size {size} or more, "
+                            f"or train with --image-size {side}"
+                        )
                     images[camera].append(resize_images(g[key][()], size))
                 qpos = g["obs/qpos"][()]
                 frame = EpisodeFrame.from_qpos(qpos[0])
@@ -158,11 +165,6 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
         raise DataError(f"{data_dir} has no demos for tasks {list(tasks)}")
     if len(sizes) > 1:
         raise DataError(f"{data_dir} mixes image sizes {sorted(sizes)}: collect one size")
-    if size > min(sizes):
-        raise DataError(
-            f"its images are {min(sizes)} px, smaller than the policy's {size} px observations: "
-            f"collect with --image-size {size} or more, or train with --image-size {min(sizes)}"
-        )
     if len({json.dumps(e, sort_keys=True) for e in envs.values()}) > 1:
         raise DataError(f"{data_dir} mixes env settings across tasks: {envs}")
     frames = np.array([len(s) for s in cols["state"]])

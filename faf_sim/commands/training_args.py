@@ -74,6 +74,6 @@ def check_snapshot_steps(args: argparse.Namespace, steps: int) -> None:
 def summary_line(what: str, summary: dict) -> str:
     """The last line of train-flow / train-policy: the step reached and the last batch's loss,
     or, for a run that had reached its steps before this call, that nothing was trained."""
-    if not summary.get("steps_run", 1):
+    if not summary["steps_run"]:
         return f"{what}: trained to step {summary['step']} already, nothing left to train"
     return f"trained {what} to step {summary['step']}, last loss {summary['loss']:.5f}"
