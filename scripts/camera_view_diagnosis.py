@@ -12,21 +12,20 @@ diagnosis only; no policy sees it.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
-import sys
 from pathlib import Path
 
 import numpy as np
+from grasp_diagnosis import (  # scripts/, beside this file
+    C_GRIPPER,
+    CARRYING,
+    CLOSE_COMMAND,
+    carrying_tasks,
+    seed_range,
+    write_report,
+)
 
-CARRYING = ("BinPicking", "PutFruitOnPlate", "BussingTable", "StackCup", "StackBlock")
 CAMERAS = ("head_rgbd_sensor", "hand_camera", "head_fixed")
-C_GRIPPER, CLOSE_COMMAND = 7, 0.5  # the ee_pose action's gripper entry, and "close"
-
-
-def seed_range(text: str) -> list[int]:
-    lo, _, hi = text.partition("-")
-    return list(range(int(lo), int(hi or lo) + 1))
 
 
 def episode(source, env, seed: int, size: int, lags: list[int]) -> dict:
@@ -77,16 +76,12 @@ def main(argv=None) -> int:
     p.add_argument("--size", type=int, default=64, help="segmentation image side [px]")
     p.add_argument("--json", type=Path, required=True)
     args = p.parse_args(argv)
-    tasks = [t for t in args.tasks.split(",") if t]
-    unknown = [t for t in tasks if t not in CARRYING]
-    if unknown:
-        p.error(f"--tasks {','.join(unknown)}: not a task that carries an object ({CARRYING})")
+    tasks = carrying_tasks(p, args.tasks)
     lags = [int(v) for v in args.lags.split(",")]
 
     import gymnasium as gym
 
     import faf_sim  # noqa: F401  (registers the tasks)
-    from faf_sim.eval.provenance import software_versions
     from faf_sim.eval.rollout import PolicyRequest, load_policy
     from faf_sim.registry import env_id
 
@@ -107,15 +102,7 @@ def main(argv=None) -> int:
                     f"/{len(px)}), robot {100 * statistics.median(share):.0f}%"
                 )
             print(f"{task}, {lag} steps before the close: " + "; ".join(parts), flush=True)
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    report = {
-        "command_line": " ".join(sys.argv),
-        **software_versions(),
-        "size_px": args.size,
-        "tasks": rows,
-    }
-    args.json.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"wrote {args.json}")
+    write_report(args.json, size_px=args.size, tasks=rows)
     return 0
 
 

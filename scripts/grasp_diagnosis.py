@@ -28,6 +28,25 @@ def seed_range(text: str) -> list[int]:
     return list(range(int(lo), int(hi or lo) + 1))
 
 
+def carrying_tasks(parser: argparse.ArgumentParser, text: str) -> list[str]:
+    """The --tasks list, each a task that carries an object (else a parser error)."""
+    tasks = [t for t in text.split(",") if t]
+    unknown = [t for t in tasks if t not in CARRYING]
+    if unknown:
+        parser.error(f"--tasks {','.join(unknown)}: not a task that carries an object ({CARRYING})")
+    return tasks
+
+
+def write_report(path: Path, **fields) -> None:
+    """A diagnosis' JSON: its command line, the software versions, then `fields`."""
+    from faf_sim.eval.provenance import software_versions
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    report = {"command_line": " ".join(sys.argv), **software_versions(), **fields}
+    path.write_text(json.dumps(report, indent=2) + "\n")
+    print(f"wrote {path}")
+
+
 def episode(source, env, seed: int) -> dict:
     """One episode of `source` on `env` from `reset(seed)`, with the close and lift record."""
     obs, info = env.reset(seed=seed, options=source.reset_options() or None)
@@ -71,15 +90,11 @@ def main(argv=None) -> int:
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--json", type=Path, required=True)
     args = p.parse_args(argv)
-    tasks = [t for t in args.tasks.split(",") if t]
-    unknown = [t for t in tasks if t not in CARRYING]
-    if unknown:
-        p.error(f"--tasks {','.join(unknown)}: not a task that carries an object ({CARRYING})")
+    tasks = carrying_tasks(p, args.tasks)
 
     import gymnasium as gym
 
     import faf_sim  # noqa: F401  (registers the tasks)
-    from faf_sim.eval.provenance import software_versions
     from faf_sim.eval.rollout import PolicyRequest, load_policy
     from faf_sim.registry import env_id
 
@@ -104,15 +119,7 @@ def main(argv=None) -> int:
             f"{sum(r['success'] for r in rows[task])}",
             flush=True,
         )
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    report = {
-        "command_line": " ".join(sys.argv),
-        **software_versions(),
-        "policy": vars(request),
-        "tasks": rows,
-    }
-    args.json.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"wrote {args.json}")
+    write_report(args.json, policy=vars(request), tasks=rows)
     return 0
 
 
