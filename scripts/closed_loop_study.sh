@@ -2,15 +2,19 @@
 # The closed-loop study (the paper's Table 3 in simulation), every command in order, from the
 # demos to the table: results/closed_loop/success_cpu.{json,md,png} and the rest of results/closed_loop/.
 #
-#   bash scripts/closed_loop_study.sh            # all of it (about 8 h on a 2-core machine)
+#   bash scripts/closed_loop_study.sh            # all of it (about 7 h on a 2-core machine)
 #   STAGE=eval bash scripts/closed_loop_study.sh # only the evaluations and the tables
+#   METHODS="oracle faf" bash scripts/closed_loop_study.sh   # only the runs and rows these need
 #
-# Stages: data (8-25 min), train (three flow runs and three policy runs: two 1-thread jobs at a
-# time, ~5 h in all), eval (the six methods x 13 tasks x EPISODES episodes on seeds 1000+, and
-# the flow-conditioned policy's snapshots at steps 600 and 1200 on seeds 1000-1002; about
-# 1 h per method at 10 episodes with two processes), table.
+# Stages: data (6-25 min), train (three flow runs and three policy runs: two 1-thread jobs at a
+# time, ~5 h in all; METHODS trains only the runs its methods use), eval (METHODS x 13 tasks x
+# EPISODES episodes on seeds 1000+, and with the Oracle the flow-conditioned policy's
+# snapshots at steps 600 and 1200 on seeds 1000-1002; about 17 min per method at 20 episodes
+# with two processes), table (of the methods whose JSONs are there).
 # Every training resumes from its --out directory, and every eval is one JSON per method and
-# task, so a stage that was stopped is run again as it is.
+# task, so a stage that was stopped is run again as it is; a study split over several
+# machines' sessions is run once per part with its METHODS (a training is deterministic on one
+# kind of CPU: the same data and seed give the same run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 STAGE=${STAGE:-all}
@@ -18,7 +22,8 @@ DATA=${DATA:-data}          # the demos: 30 per task, seeds from 0, gaze on, hea
 RUNS=${RUNS:-runs}
 OUT=${OUT:-results/closed_loop}
 WORKERS=${WORKERS:-2}
-EPISODES=${EPISODES:-10}    # per task; the committed table has 10 (the issue asks for 20)
+EPISODES=${EPISODES:-20}    # per task
+METHODS=${METHODS:-oracle faf fm diffusion dp-goal dp-lang}
 REPORT_SEEDS="--episodes $EPISODES --seed-start 1000"   # disjoint from the demos' seeds (0-33)
 SNAPSHOT_EPISODES=${SNAPSHOT_EPISODES:-3}   # the snapshots on seeds 1000-1002
 
@@ -26,23 +31,31 @@ if [[ $STAGE == all || $STAGE == data ]]; then
   faf-sim collect --tasks all --episodes 30 --out "$DATA" --workers "$WORKERS"
 fi
 
+wants() {  # METHOD...: whether METHODS names one of them
+  local m
+  for m in "$@"; do [[ " $METHODS " == *" $m "* ]] && return 0; done
+  return 1
+}
+
 if [[ $STAGE == all || $STAGE == train ]]; then
-  # Flow Generation runs on all 13 tasks (no task held out: Table 3 evaluates all of them)
-  faf-sim train-flow --method faf --data "$DATA" --preset cpu --zero-shot-tasks '' \
-    --out "$RUNS/flow_faf" --threads 1 &
-  faf-sim train-policy --cond flow --data "$DATA" --preset cpu --snapshot-steps 600,1200 \
-    --out "$RUNS/policy_flow" --threads 1
-  wait
-  faf-sim train-flow --method fm --data "$DATA" --preset cpu --zero-shot-tasks '' \
-    --out "$RUNS/flow_fm" --threads 1 &
-  faf-sim train-policy --cond goal --data "$DATA" --preset cpu --out "$RUNS/policy_goal" \
-    --threads 1
-  wait
-  faf-sim train-flow --method diffusion --data "$DATA" --preset cpu --zero-shot-tasks '' \
-    --out "$RUNS/flow_diffusion" --threads 1 &
-  faf-sim train-policy --cond lang --data "$DATA" --preset cpu --out "$RUNS/policy_lang" \
-    --threads 1
-  wait
+  # The runs the methods need, two 1-thread jobs at a time. Flow Generation runs are on all 13
+  # tasks (no task held out: Table 3 evaluates all of them).
+  jobs=()
+  wants faf && jobs+=("train-flow --method faf --data $DATA --preset cpu --zero-shot-tasks '' --out $RUNS/flow_faf")
+  wants oracle faf fm diffusion && jobs+=("train-policy --cond flow --data $DATA --preset cpu --snapshot-steps 600,1200 --out $RUNS/policy_flow")
+  wants fm && jobs+=("train-flow --method fm --data $DATA --preset cpu --zero-shot-tasks '' --out $RUNS/flow_fm")
+  wants dp-goal && jobs+=("train-policy --cond goal --data $DATA --preset cpu --out $RUNS/policy_goal")
+  wants diffusion && jobs+=("train-flow --method diffusion --data $DATA --preset cpu --zero-shot-tasks '' --out $RUNS/flow_diffusion")
+  wants dp-lang && jobs+=("train-policy --cond lang --data $DATA --preset cpu --out $RUNS/policy_lang")
+  for ((i = 0; i < ${#jobs[@]}; i += 2)); do
+    pid=
+    if [[ -n ${jobs[i + 1]:-} ]]; then
+      eval "faf-sim ${jobs[i + 1]} --threads 1" &
+      pid=$!
+    fi
+    eval "faf-sim ${jobs[i]} --threads 1"
+    [[ -z $pid ]] || wait "$pid"  # its failure stops the study, as the foreground job's does
+  done
 fi
 
 if [[ $STAGE == all || $STAGE == eval ]]; then
@@ -58,19 +71,21 @@ if [[ $STAGE == all || $STAGE == eval ]]; then
       --tasks "$task" $REPORT_SEEDS --json "$json" "$@"
   }
   for t in $TASKS; do
-    one oracle "$t" --policy oracle --policy-run "$RUNS/policy_flow"
-    one faf "$t" --policy faf --policy-run "$RUNS/policy_flow" --flow-run "$RUNS/flow_faf"
-    one fm "$t" --policy fm --policy-run "$RUNS/policy_flow" --flow-run "$RUNS/flow_fm"
-    one diffusion "$t" --policy diffusion --policy-run "$RUNS/policy_flow" \
+    wants oracle && one oracle "$t" --policy oracle --policy-run "$RUNS/policy_flow"
+    wants faf && one faf "$t" --policy faf --policy-run "$RUNS/policy_flow" --flow-run "$RUNS/flow_faf"
+    wants fm && one fm "$t" --policy fm --policy-run "$RUNS/policy_flow" --flow-run "$RUNS/flow_fm"
+    wants diffusion && one diffusion "$t" --policy diffusion --policy-run "$RUNS/policy_flow" \
       --flow-run "$RUNS/flow_diffusion"
-    one dp-goal "$t" --policy dp-goal --policy-run "$RUNS/policy_goal"
-    one dp-lang "$t" --policy dp-lang --policy-run "$RUNS/policy_lang"
+    wants dp-goal && one dp-goal "$t" --policy dp-goal --policy-run "$RUNS/policy_goal"
+    wants dp-lang && one dp-lang "$t" --policy dp-lang --policy-run "$RUNS/policy_lang"
     # does more training still help? the Oracle's snapshots on the first seeds (the reported
     # policy is the last checkpoint whatever they show)
-    for step in 600 1200; do
-      one "oracle@step$step" "$t" --policy oracle --episodes "$SNAPSHOT_EPISODES" \
-        --policy-run "$RUNS/policy_flow/snapshots/policy_flow_step$step" --label "oracle@step$step"
-    done
+    if wants oracle; then
+      for step in 600 1200; do
+        one "oracle@step$step" "$t" --policy oracle --episodes "$SNAPSHOT_EPISODES" \
+          --policy-run "$RUNS/policy_flow/snapshots/policy_flow_step$step" --label "oracle@step$step"
+      done
+    fi
   done
 fi
 
@@ -78,6 +93,8 @@ if [[ $STAGE == all || $STAGE == table ]]; then
   shopt -s nullglob  # a method not evaluated is left out of the table
   faf-sim eval-table "$OUT"/episodes/{faf,fm,diffusion,oracle,dp-goal,dp-lang}_*.json \
     --json "$OUT/success_cpu.json"
-  faf-sim eval-table "$OUT"/episodes/oracle_*.json "$OUT"/episodes/oracle@step*_*.json \
-    --common-episodes --json "$OUT/oracle_snapshots.json"
+  if wants oracle; then
+    faf-sim eval-table "$OUT"/episodes/oracle_*.json "$OUT"/episodes/oracle@step*_*.json \
+      --common-episodes --json "$OUT/oracle_snapshots.json"
+  fi
 fi

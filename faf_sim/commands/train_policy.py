@@ -99,7 +99,7 @@ def register(subparsers) -> None:
         "--image-size",
         type=_image_size,
         default=None,
-        help="side of the observation images the encoders see [px] (the preset's: cpu 32, "
+        help="side of the observation images the encoders see [px] (the preset's: cpu 64, "
         "paper 256); at most the data's image size",
     )
     add_training_arguments(p, "faf-sim eval takes each as a --policy-run")
