@@ -176,6 +176,8 @@ MISTAKES = [
     ("eval --policy expert --tasks NoSuchTask --json {new}.json", "unknown task 'NoSuchTask'"),
     ("eval --policy expert --json {empty}", "--json {empty}: is a directory"),
     ("eval --policy expert --policy-run {policy_run} --json {new}.json", "takes no --policy-run"),
+    ("eval --policy expert --ode-steps 2 --json {new}.json", "takes no --policy-run, --flow-"),
+    ("eval --policy oracle --ode-steps 0 --json {new}.json", "argument --ode-steps: 0 is not >="),
     ("eval --policy oracle --json {new}.json", "--policy oracle needs --policy-run RUN"),
     (
         "eval --policy oracle --policy-run {policy_run} --goal-cache {file} --json {new}.json",

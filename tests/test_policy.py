@@ -287,6 +287,36 @@ def test_bad_runs_are_refused_before_any_episode(policy_data, tmp_path):
         check_runs("oracle", policy_run)
 
 
+def test_eval_ode_steps_reach_every_chunk_and_change_it(policy_data, tmp_path):
+    """`eval --ode-steps K` (PolicyRequest.ode_steps) makes each chunk with K Euler steps of
+    the run's model, not with its config's; without it the config's are used."""
+    from faf_sim.eval.rollout import PolicyRequest, load_policy
+
+    run = tmp_path / "run"
+    train_policy(tiny("flow", steps=1), policy_data, run, progress=False)
+    cfg = load_config(run / "config.json")
+    demos = load_policy_demos(policy_data, cfg)
+    batch = {k: v[None] for k, v in PolicyDataset(demos, cfg)[5].items() if k != "actions"}
+
+    def chunk(ode_steps):
+        source = load_policy(PolicyRequest("oracle", str(run), ode_steps=ode_steps))
+        actor = EpisodeActor.__new__(EpisodeActor)  # the chunk path only, no env
+        actor.policy, actor.cfg, actor.call_ms = source, cfg, []
+        actor.frame = A.EpisodeFrame(0.0, 0.0, 0.0)
+        actor.generator = torch.Generator().manual_seed(0)
+        actor.observation_batch = lambda obs: batch
+        return actor.predict_chunk({}), source.model
+
+    one, model = chunk(1)
+    default, _ = chunk(None)
+    expect = model.predict(batch, steps=1, generator=torch.Generator().manual_seed(0))
+    expect = A.decode_actions(A.EpisodeFrame(0.0, 0.0, 0.0), expect[0].double().numpy())
+    assert cfg.ode_steps != 1 and np.allclose(one, expect, atol=1e-6)
+    assert not np.allclose(one, default, atol=1e-6)
+    with pytest.raises(ValueError, match="ode_steps must be >= 1"):
+        load_policy(PolicyRequest("oracle", str(run), ode_steps=0))
+
+
 def test_policy_prediction_is_seeded(policy_data):
     cfg = tiny("flow")
     demos = load_policy_demos(policy_data, cfg)

@@ -223,8 +223,13 @@ class LearnedPolicy:
         device: str = "cpu",
         threads=None,
         goal_cache=None,
+        ode_steps: int | None = None,
     ):
         self.goal_cache = None if goal_cache is None else str(goal_cache)
+        if ode_steps is not None and int(ode_steps) < 1:
+            raise ValueError(f"ode_steps must be >= 1, got {ode_steps}")
+        # Euler steps per chunk at inference; None keeps the run's (its config's ode_steps)
+        self.ode_steps = None if ode_steps is None else int(ode_steps)
         if threads:
             torch.set_num_threads(int(threads))
         self.method = method
@@ -331,7 +336,9 @@ class EpisodeActor:
     def predict_chunk(self, obs: dict) -> np.ndarray:
         """(chunk, 8) `ee_pose` actions (world) from the current observation."""
         start = time.perf_counter()
-        chunk = self.policy.model.predict(self.observation_batch(obs), generator=self.generator)
+        chunk = self.policy.model.predict(
+            self.observation_batch(obs), steps=self.policy.ode_steps, generator=self.generator
+        )
         self.call_ms.append(1000.0 * (time.perf_counter() - start))
         return decode_actions(self.frame, chunk[0].cpu().double().numpy())
 

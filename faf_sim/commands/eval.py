@@ -59,6 +59,13 @@ def register(subparsers) -> None:
         help="torch threads per worker for learned policies (default: cores / workers)",
     )
     p.add_argument(
+        "--ode-steps",
+        type=positive_int,
+        default=None,
+        help="learned policies: Euler steps of the action ODE per chunk (default: the policy "
+        "run's, 10 in its presets); fewer make a call cheaper",
+    )
+    p.add_argument(
         "--tasks", type=task_list, default="all", help='"all" (the 13 benchmark tasks) or Name,Name'
     )
     p.add_argument("--episodes", type=positive_int, default=20, help="episodes per task")
@@ -97,8 +104,10 @@ def policy_request(args: argparse.Namespace):
     from faf_sim.eval.rollout import LEARNED_POLICIES, PolicyRequest
 
     if args.policy not in LEARNED_POLICIES:
-        if args.policy_run or args.flow_run:
-            raise UserError(f"--policy {args.policy} takes no --policy-run or --flow-run")
+        if args.policy_run or args.flow_run or args.ode_steps:
+            raise UserError(
+                f"--policy {args.policy} takes no --policy-run, --flow-run or --ode-steps"
+            )
         return PolicyRequest(args.policy), None
     if not args.policy_run:
         raise UserError(f"--policy {args.policy} needs --policy-run RUN (faf-sim train-policy)")
@@ -114,7 +123,9 @@ def policy_request(args: argparse.Namespace):
     threads = args.threads or max(1, (os.cpu_count() or 1) // args.workers)
     if args.goal_cache:
         output_dir(Path(args.goal_cache), "--goal-cache")
-    request = PolicyRequest(args.policy, args.policy_run, args.flow_run, threads, args.goal_cache)
+    request = PolicyRequest(
+        args.policy, args.policy_run, args.flow_run, threads, args.goal_cache, args.ode_steps
+    )
     runs = {"policy": run_summary(args.policy_run)}
     if args.flow_run:
         runs["flow"] = run_summary(args.flow_run)

@@ -80,6 +80,7 @@ class PolicyRequest:
     flow_run: str | None = None  # the Flow Generation run (faf, fm, diffusion)
     threads: int | None = None  # torch CPU threads of a learned policy (None: torch's default)
     goal_cache: str | None = None  # directory of goals kept for other runs on the same seeds
+    ode_steps: int | None = None  # Euler steps per action chunk (None: the policy run's config)
 
 
 def _learned(request: PolicyRequest) -> PolicySource:
@@ -94,6 +95,7 @@ def _learned(request: PolicyRequest) -> PolicySource:
         request.flow_run,
         threads=request.threads,
         goal_cache=request.goal_cache,
+        ode_steps=request.ode_steps,
     )
 
 
