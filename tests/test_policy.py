@@ -301,7 +301,7 @@ def test_eval_ode_steps_reach_every_chunk_and_change_it(policy_data, tmp_path):
     def chunk(ode_steps):
         source = load_policy(PolicyRequest("oracle", str(run), ode_steps=ode_steps))
         actor = EpisodeActor.__new__(EpisodeActor)  # the chunk path only, no env
-        actor.policy, actor.cfg, actor.call_ms = source, cfg, []
+        actor.policy, actor.cfg, actor.call_ms = source, source.cfg, []
         actor.frame = A.EpisodeFrame(0.0, 0.0, 0.0)
         actor.generator = torch.Generator().manual_seed(0)
         actor.observation_batch = lambda obs: batch

@@ -16,7 +16,7 @@ from __future__ import annotations
 import statistics
 import time
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -226,14 +226,12 @@ class LearnedPolicy:
         ode_steps: int | None = None,
     ):
         self.goal_cache = None if goal_cache is None else str(goal_cache)
-        if ode_steps is not None and int(ode_steps) < 1:
-            raise ValueError(f"ode_steps must be >= 1, got {ode_steps}")
-        # Euler steps per chunk at inference; None keeps the run's (its config's ode_steps)
-        self.ode_steps = None if ode_steps is None else int(ode_steps)
         if threads:
             torch.set_num_threads(int(threads))
         self.method = method
         self.cfg, self.flow_cfg = check_runs(method, policy_run, flow_run)
+        if ode_steps is not None:  # Euler steps per chunk at inference (PolicyConfig checks them)
+            self.cfg = replace(self.cfg, ode_steps=int(ode_steps))
         self.device = device
         self.model, _ = load_policy(policy_run, device)
         self.flow_model = None
@@ -337,7 +335,7 @@ class EpisodeActor:
         """(chunk, 8) `ee_pose` actions (world) from the current observation."""
         start = time.perf_counter()
         chunk = self.policy.model.predict(
-            self.observation_batch(obs), steps=self.policy.ode_steps, generator=self.generator
+            self.observation_batch(obs), steps=self.cfg.ode_steps, generator=self.generator
         )
         self.call_ms.append(1000.0 * (time.perf_counter() - start))
         return decode_actions(self.frame, chunk[0].cpu().double().numpy())
