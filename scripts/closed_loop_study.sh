@@ -40,20 +40,30 @@ wants() {  # METHOD...: whether METHODS names one of them
 if [[ $STAGE == all || $STAGE == train ]]; then
   # The runs the methods need, two 1-thread jobs at a time. Flow Generation runs are on all 13
   # tasks (no task held out: Table 3 evaluates all of them).
-  jobs=()
-  wants faf && jobs+=("train-flow --method faf --data $DATA --preset cpu --zero-shot-tasks '' --out $RUNS/flow_faf")
-  wants oracle faf fm diffusion && jobs+=("train-policy --cond flow --data $DATA --preset cpu --snapshot-steps 600,1200 --out $RUNS/policy_flow")
-  wants fm && jobs+=("train-flow --method fm --data $DATA --preset cpu --zero-shot-tasks '' --out $RUNS/flow_fm")
-  wants dp-goal && jobs+=("train-policy --cond goal --data $DATA --preset cpu --out $RUNS/policy_goal")
-  wants diffusion && jobs+=("train-flow --method diffusion --data $DATA --preset cpu --zero-shot-tasks '' --out $RUNS/flow_diffusion")
-  wants dp-lang && jobs+=("train-policy --cond lang --data $DATA --preset cpu --out $RUNS/policy_lang")
+  flow_run() {  # METHOD
+    faf-sim train-flow --method "$1" --data "$DATA" --preset cpu --zero-shot-tasks '' \
+      --out "$RUNS/flow_$1" --threads 1
+  }
+  policy_run() {  # COND [train-policy options]
+    local cond=$1
+    shift
+    faf-sim train-policy --cond "$cond" --data "$DATA" --preset cpu --out "$RUNS/policy_$cond" \
+      --threads 1 "$@"
+  }
+  jobs=()  # each a function and its arguments, without spaces inside one
+  wants faf && jobs+=("flow_run faf")
+  wants oracle faf fm diffusion && jobs+=("policy_run flow --snapshot-steps 600,1200")
+  wants fm && jobs+=("flow_run fm")
+  wants dp-goal && jobs+=("policy_run goal")
+  wants diffusion && jobs+=("flow_run diffusion")
+  wants dp-lang && jobs+=("policy_run lang")
   for ((i = 0; i < ${#jobs[@]}; i += 2)); do
     pid=
     if [[ -n ${jobs[i + 1]:-} ]]; then
-      eval "faf-sim ${jobs[i + 1]} --threads 1" &
+      ${jobs[i + 1]} &
       pid=$!
     fi
-    eval "faf-sim ${jobs[i]} --threads 1"
+    ${jobs[i]}
     [[ -z $pid ]] || wait "$pid"  # its failure stops the study, as the foreground job's does
   done
 fi
