@@ -89,7 +89,8 @@ def test_merge_two_task_sets_and_two_policies(tmp_path, capsys):
     assert len(merged["expert"]["sources"]) == 2
     text = capsys.readouterr().out
     assert "PushChair" in text and "StackCup" in text and "Avg." in text
-    assert (tmp_path / "table.md").read_text().count("| expert ") == 4  # 2 tables, pooled, cost
+    # 2 tables, pooled, paired (expert vs random: no faf or oracle row, so the first), cost
+    assert (tmp_path / "table.md").read_text().count("| expert ") == 5
 
 
 def test_duplicate_episode_is_refused(tmp_path, capsys):
@@ -355,3 +356,70 @@ def test_lifted_table_counts_episodes_that_raised_the_carried_object(tmp_path):
 def test_no_lifted_table_for_reports_without_lift_records(tmp_path):
     eval_table(tmp_path, [learned("oracle", "oracle", [episode("BinPicking", 0, False)])])
     assert "Carried objects lifted" not in (tmp_path / "table.md").read_text()
+
+
+def test_mcnemar_exact_p_known_values():
+    from faf_sim.eval.paired_success import mcnemar_exact_p
+
+    assert mcnemar_exact_p(0, 0) == 1.0
+    assert mcnemar_exact_p(5, 0) == pytest.approx(2 / 32)  # all five discordant one way
+    assert mcnemar_exact_p(10, 0) == pytest.approx(2 / 1024)
+    assert mcnemar_exact_p(3, 3) == 1.0
+    assert mcnemar_exact_p(26, 17) == mcnemar_exact_p(17, 26)
+    # 17 of 43 or fewer: sum of C(43, i) for i <= 17, over 2^42
+    assert mcnemar_exact_p(26, 17) == pytest.approx(
+        sum(math.comb(43, i) for i in range(18)) / 2**42
+    )
+    assert 0.2 < mcnemar_exact_p(26, 17) < 0.25
+    with pytest.raises(ValueError):
+        mcnemar_exact_p(-1, 2)
+
+
+def test_paired_success_counts_only_the_common_episodes():
+    from faf_sim.eval.paired_success import paired_success
+
+    a = [episode("PushChair", s, ok) for s, ok in [(0, True), (1, True), (2, False), (3, True)]]
+    b = [episode("PushChair", s, ok) for s, ok in [(0, True), (1, False), (2, True), (9, True)]]
+    a.append(episode("StackCup", 0, False))
+    b.append(episode("StackCup", 0, False))
+    p = paired_success(a, b)
+    assert (p["episodes"], p["tasks"]) == (4, 2)  # seeds 3 and 9 are one row's only
+    assert (p["both"], p["only_a"], p["only_b"], p["neither"]) == (1, 1, 1, 1)
+    assert p["rate_a"] == p["rate_b"] == 0.5 and p["difference_points"] == 0.0
+    assert p["p_value"] == 1.0
+    with pytest.raises(ValueError, match="twice"):
+        paired_success(a + a[:1], b)
+
+
+def test_eval_table_pairs_rows_against_faf_and_diffusion_against_dp_goal(tmp_path):
+    result = eval_table(tmp_path, [rate_report(p, pct) for p, pct in STUDY.items()])
+    pairs = [(c["a"], c["b"]) for c in result["paired"]]
+    assert pairs == [
+        ("faf", "oracle"),
+        ("faf", "diffusion"),
+        ("faf", "dp-goal"),
+        ("faf", "dp-lang"),
+        ("diffusion", "dp-goal"),
+    ]
+    goal = result["paired"][2]  # faf 12 of 20 (seeds 0-11), dp-goal 6 (seeds 0-5)
+    assert (goal["both"], goal["only_a"], goal["only_b"]) == (6, 6, 0)
+    assert goal["difference_points"] == pytest.approx(30.0)
+    assert goal["p_value"] == pytest.approx(2 / 64)
+    md = (tmp_path / "table.md").read_text()
+    assert "### Paired on the same episodes" in md
+    line = next(x for x in md.splitlines() if x.startswith("| faf vs dp-goal"))
+    assert [c.strip() for c in line.split("|")[2:-1]] == [
+        "20",
+        "60",
+        "30",
+        "+30.0",
+        "6",
+        "0",
+        "0.0312",
+    ]
+
+
+def test_one_row_has_no_pairs(tmp_path):
+    result = eval_table(tmp_path, [rate_report("faf", 60)])
+    assert result["paired"] == []
+    assert "### Paired" not in (tmp_path / "table.md").read_text()

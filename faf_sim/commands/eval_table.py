@@ -9,11 +9,12 @@ from different training steps are refused. `--common-episodes` keeps only the (t
 episodes every row has (a final run evaluated on more seeds than its snapshots). Writes:
 
 - the JSON: `policies` (row name -> merged report with its sources, `pooled` and `cost`),
-  `task_order`, `ade_bins`, `curves`, `targets`, `paper_reference` and `pictures`;
+  `task_order`, `ade_bins`, `curves`, `targets`, `paired`, `paper_reference` and `pictures`;
 - the Markdown: the success table with and without Wilson 95% intervals, the Avg. with the
-  pooled episodes' interval, "Conditioning and cost", success against the flow's ADE and
-  against the training step (where there are such rows), "Targets" and the paper's Table 3
-  averages for comparison;
+  pooled episodes' interval, the rows paired on their common episodes (differences and exact
+  McNemar p-values, faf_sim.eval.paired_success), "Conditioning and cost", success against
+  the flow's ADE and against the training step (where there are such rows), "Targets" and the
+  paper's Table 3 averages for comparison;
 - the pictures (faf_sim.eval.success_plots): success per task (`--png`), success against the
   conditioning flow's ADE (`--ade-png`, where some episode has one) and against the training
   step (`--curve-png`, where rows of one policy are at two or more steps).
@@ -135,6 +136,7 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.eval import success_plots as plots
     from faf_sim.eval import success_stats as stats
     from faf_sim.eval import tables
+    from faf_sim.eval.paired_success import paired_comparisons
 
     outputs = _outputs(args)
     rows = _read_rows(args.reports)
@@ -168,12 +170,13 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(str(err)) from None
     curves = stats.training_curves(merged)
     targets = stats.check_targets(merged)
+    paired = paired_comparisons(merged)
     pictures = {
         "png": str(outputs["--png"]),
         "ade_png": str(outputs["--ade-png"]) if ade else None,
         "curve_png": str(outputs["--curve-png"]) if curves else None,
     }
-    markdown = _markdown(merged, task_order, ade, curves, targets, outputs)
+    markdown = _markdown(merged, task_order, ade, curves, targets, paired, outputs)
 
     out = outputs["--json"]
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -183,6 +186,7 @@ def run(args: argparse.Namespace) -> int:
         "ade_bins": ade,
         "curves": curves,
         "targets": targets,
+        "paired": paired,
         "paper_reference": {
             policy: {"paper_name": name, "average_success_rate": pct / 100, "real_robot": True}
             for policy, (name, pct) in stats.PAPER_TABLE3_AVG_PCT.items()
@@ -212,7 +216,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _markdown(merged, task_order, ade, curves, targets, outputs) -> str:
+def _markdown(merged, task_order, ade, curves, targets, paired, outputs) -> str:
     from faf_sim.eval import success_stats as stats
     from faf_sim.eval import tables
 
@@ -235,6 +239,19 @@ def _markdown(merged, task_order, ade, curves, targets, outputs) -> str:
         tables.pooled_table(merged),
         "",
     ]
+    if paired:
+        lines += [
+            "### Paired on the same episodes",
+            "",
+            "Two rows on the (task, seed) episodes both have: their rates there, the "
+            "difference, the episodes only one of them solved, and the exact McNemar p-value "
+            "(a two-sided sign test on those discordant episodes: how likely so uneven a split "
+            "is if neither row were better). Each row against FaF's (else the Oracle's, else "
+            "the first), and diffusion against DP-Goal.",
+            "",
+            tables.paired_table(paired),
+            "",
+        ]
     lifted = tables.lifted_table(merged, task_order)
     if lifted:
         lines += [

@@ -279,3 +279,22 @@ def paper_reference_table(rows: Mapping[str, Mapping[str, Any]]) -> str:
         body.append([name, policy, f"{avg_pct:.0f}", label or MISSING, here])
     header = ["Method", "policy here", "paper Avg. [%]", "row here", "Avg. here [%]"]
     return markdown_table(header, body)
+
+
+def paired_table(comparisons: Sequence[Mapping[str, Any]]) -> str:
+    """The paired comparisons of rows (paired_success.paired_comparisons), a line per pair."""
+    body = [
+        [
+            f"{c['a']} vs {c['b']}",
+            str(c["episodes"]),
+            _pct(c["rate_a"]),
+            _pct(c["rate_b"]),
+            f"{c['difference_points']:+.1f}",
+            str(c["only_a"]),
+            str(c["only_b"]),
+            f"{c['p_value']:.3g}",
+        ]
+        for c in comparisons
+    ]
+    header = ["A vs B", "episodes", "A [%]", "B [%]", "A - B [points]", "A only", "B only", "p"]
+    return markdown_table(header, body)

@@ -1,0 +1,94 @@
+"""Two rows of a success table compared on the episodes they share.
+
+Every method of the closed-loop study is evaluated on the same (task, seed) episodes, so two
+rows are paired samples: an episode both solve or both fail says nothing about which is better;
+only the discordant ones do. The exact McNemar test (a two-sided sign test on the discordant
+episodes) says whether a difference such as FaF 33% against the Oracle's 30% could be chance.
+Its p-value is for one comparison; several read together want a stricter threshold.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+
+def mcnemar_exact_p(only_a: int, only_b: int) -> float:
+    """Two-sided exact McNemar p-value: the probability, if each discordant episode were a fair
+    coin between the two rows, of a split at least as uneven as only_a : only_b. 1.0 without
+    discordant episodes."""
+    if only_a < 0 or only_b < 0:
+        raise ValueError(f"discordant counts {only_a}, {only_b}: expected >= 0")
+    n = only_a + only_b
+    if n == 0:
+        return 1.0
+    k = min(only_a, only_b)
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2**n
+    return min(1.0, 2 * tail)
+
+
+def paired_success(
+    a: Sequence[Mapping[str, Any]], b: Sequence[Mapping[str, Any]]
+) -> dict[str, Any]:
+    """Episode records (task, seed, success) of two rows, on the (task, seed) both have:
+    episodes, both, only_a, only_b, neither, each row's rate on them, the difference a - b in
+    points and the exact McNemar p-value. ValueError if a row has a (task, seed) twice."""
+
+    def by_key(records, name):
+        out = {}
+        for r in records:
+            key = (r["task"], int(r["seed"]))
+            if key in out:
+                raise ValueError(f"row {name}: episode {key} twice")
+            out[key] = bool(r["success"])
+        return out
+
+    sa, sb = by_key(a, "a"), by_key(b, "b")
+    common = sa.keys() & sb.keys()
+    both = sum(1 for k in common if sa[k] and sb[k])
+    only_a = sum(1 for k in common if sa[k] and not sb[k])
+    only_b = sum(1 for k in common if sb[k] and not sa[k])
+    n = len(common)
+    rate_a = (both + only_a) / n if n else None
+    rate_b = (both + only_b) / n if n else None
+    return {
+        "episodes": n,
+        "tasks": len({task for task, _ in common}),
+        "both": both,
+        "only_a": only_a,
+        "only_b": only_b,
+        "neither": n - both - only_a - only_b,
+        "rate_a": rate_a,
+        "rate_b": rate_b,
+        "difference_points": 100 * (rate_a - rate_b) if n else None,
+        "p_value": mcnemar_exact_p(only_a, only_b) if n else None,
+    }
+
+
+def study_pairs(rows: Mapping[str, Mapping[str, Any]]) -> list[tuple[str, str]]:
+    """The pairs of rows a reader of the study compares: every other row against the row that
+    stands for FaF (else the Oracle's, else the first row), then the diffusion row against
+    DP-Goal's (the paper's ordering FaF > diffusion > DP-Goal)."""
+    from .success_stats import study_row
+
+    names = list(rows)
+    if len(names) < 2:
+        return []
+    reference = study_row(rows, "faf")[0] or study_row(rows, "oracle")[0] or names[0]
+    pairs = [(reference, other) for other in names if other != reference]
+    diffusion, goal = study_row(rows, "diffusion")[0], study_row(rows, "dp-goal")[0]
+    if diffusion and goal and reference not in (diffusion, goal):
+        pairs.append((diffusion, goal))
+    return pairs
+
+
+def paired_comparisons(rows: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """paired_success of each of study_pairs(rows) (rows: name -> merged report with its
+    episodes), with the rows' names as a and b; pairs without a common episode left out."""
+    out = []
+    for a, b in study_pairs(rows):
+        entry = paired_success(rows[a]["episodes"], rows[b]["episodes"])
+        if entry["episodes"]:
+            out.append({"a": a, "b": b, **entry})
+    return out
