@@ -22,6 +22,7 @@ DATA=${DATA:-data}          # the demos: 30 per task, seeds from 0, gaze on, hea
 RUNS=${RUNS:-runs}
 OUT=${OUT:-results/closed_loop}
 WORKERS=${WORKERS:-2}
+THREADS=${THREADS:-}        # torch threads per eval worker (default cores / workers; 1 beside a training)
 EPISODES=${EPISODES:-20}    # per task
 METHODS=${METHODS:-oracle faf fm diffusion dp-goal dp-lang}
 REPORT_SEEDS="--episodes $EPISODES --seed-start 1000"   # disjoint from the demos' seeds (0-33)
@@ -74,11 +75,13 @@ if [[ $STAGE == all || $STAGE == eval ]]; then
   # One JSON per method and task: a stopped eval loses at most one task's episodes, and is
   # resumed by running this stage again (JSONs already there are kept). Each episode's goal
   # (an expert run on a twin) is computed once and reused by every method (--goal-cache).
+  threads=()
+  [[ -z $THREADS ]] || threads=(--threads "$THREADS")
   one() {  # NAME TASK eval-options...
     local json="$OUT/episodes/$1_$2.json" task=$2
     shift 2
-    [[ -f $json ]] || faf-sim eval --workers "$WORKERS" --goal-cache "$RUNS/goals" \
-      --tasks "$task" $REPORT_SEEDS --json "$json" "$@"
+    [[ -f $json ]] || faf-sim eval --workers "$WORKERS" "${threads[@]}" \
+      --goal-cache "$RUNS/goals" --tasks "$task" $REPORT_SEEDS --json "$json" "$@"
   }
   for t in $TASKS; do
     wants oracle && one oracle "$t" --policy oracle --policy-run "$RUNS/policy_flow"
