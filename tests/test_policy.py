@@ -4,6 +4,7 @@ the receding-horizon schedule, training, and refusing runs that cannot serve a m
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import replace
 
 import numpy as np
@@ -398,6 +399,8 @@ def test_eval_of_a_tiny_run_writes_a_well_formed_report(policy_data, tmp_path):
     report = json.loads(report_path.read_text())
     assert report["policy"] == "oracle" and report["label"] == "oracle@step2"
     assert report["runs"]["policy"]["step"] == 2 and "software" in report
+    # the threads per worker it resolved (cores / workers), not None as --threads was
+    assert report["args"]["threads"] is None and report["threads"] == max(1, os.cpu_count() or 1)
     (episode,) = report["episodes"]
     assert episode["task"] == "ReachTarget" and episode["seed"] == 3 and not episode["error"]
     stats = episode["stats"]

@@ -166,6 +166,9 @@ def run(args: argparse.Namespace) -> int:
         "episodes_per_task": args.episodes,
         "shard": {"index": index, "count": count},
         "workers": args.workers,
+        # torch's threads per worker (a learned policy's; None for scripted ones): it changes
+        # the float sums, so an episode is reproduced bit for bit only with the same count
+        "threads": request.threads,
         "wall_s": time.perf_counter() - start,
         "faf_sim_version": faf_sim.__version__,
         "git_commit": commit,
