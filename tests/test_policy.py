@@ -446,3 +446,32 @@ def test_train_policy_under_ddp_with_two_processes(policy_data, tmp_path):
     state = torch.load(out / "checkpoint.pt", weights_only=False)
     assert state["step"] == 2 and len(state["rng"]) == 2
     assert not torch.equal(state["rng"][0], state["rng"][1])
+
+
+@pytest.mark.parametrize("cond", ["flow", "goal", "lang"])
+def test_a_condition_computed_once_gives_the_same_chunk(cond):
+    """The closed loop encodes the episode's flow, goal image or words once and passes the
+    embedding as batch["condition"]: each call's chunk is the same, bit for bit, as encoding
+    the condition at every call."""
+    from faf_sim.agents.policy.benchmark import random_batch
+
+    cfg = replace(preset("tiny", cond), tasks=("ReachTarget",), data_image_size=16)
+    if cond == "lang":
+        cfg = replace(cfg, vocabulary=("reach", "the", "target"))
+    torch.manual_seed(0)
+    model = ChunkPolicy(cfg).eval()
+    batch = random_batch(model, torch.Generator().manual_seed(1))
+    size = cfg.model.image_size
+    batch["goal"] = torch.rand(1, 3, size, size, generator=torch.Generator().manual_seed(2))
+    batch["words"] = torch.tensor([[2, 3, 4, 0]])
+    with torch.inference_mode():
+        cached = {**batch, "condition": model.condition(batch)}
+    a = model.predict(batch, generator=torch.Generator().manual_seed(3))
+    b = model.predict(cached, generator=torch.Generator().manual_seed(3))
+    assert torch.equal(a, b)
+    # the cached embedding is what the context holds (an untrained adaLN-Zero trunk ignores
+    # its conditioning, so the chunk cannot show it): another one changes the context
+    with torch.inference_mode():
+        assert torch.equal(model.context(cached), model.context(batch))
+        other = {**cached, "condition": cached["condition"] + 1.0}
+        assert not torch.equal(model.context(other), model.context(batch))

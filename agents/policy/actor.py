@@ -281,8 +281,10 @@ class EpisodeActor:
         self._goal_frame = np.asarray(info["goal_rgb"])
         self._instruction = str(info.get("instruction", ""))
         self._condition_panel = None
-        self.condition = self._condition(obs, info, R, seed)
-        self.flow = self.condition.get("flow")
+        condition = self._condition(obs, info, R, seed)
+        self.flow = condition.get("flow")
+        with torch.inference_mode():  # once per episode: the same at every call
+            self.condition = {"condition": policy.model.condition(condition)}
         if self.flow is not None:
             flow = self.flow[0].cpu().numpy()
             self.stats.flow_ade_px = flow_ade_px(flow, self.reference_flow_px, self.point_is_ee, R)

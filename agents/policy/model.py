@@ -197,16 +197,24 @@ class ChunkPolicy(nn.Module):
             self.action_norm.set(*action_statistics(actions))
             self.state_norm.set(*state_statistics(states))
 
+    def condition(self, batch: dict) -> torch.Tensor:
+        """`(B, d)`: emb(condition) of the flow, goal image or words in `batch`. It is the same
+        at every call of an episode, so the closed loop computes it once and passes it as
+        `batch["condition"]` (DP-Goal's goal image is a third ResNet-18 pass otherwise)."""
+        if self.cfg.cond == "flow":
+            return self.cond_encoder(batch["flow"], batch["point_is_ee"])
+        if self.cfg.cond == "goal":
+            return self.cond_encoder(batch["goal"])
+        return self.cond_encoder(batch["words"])
+
     def context(self, batch: dict) -> torch.Tensor:
-        """`(B, d)`: Σ emb(O_t) + emb(s_t) + emb(condition), computed once per call."""
+        """`(B, d)`: Σ emb(O_t) + emb(s_t) + emb(condition), computed once per call; the last
+        is `batch["condition"]` where the batch has it, else `condition(batch)`."""
         c = self.state_encoder(self.state_norm(batch["state"]))
         for camera in self.cameras:
             c = c + self.image_encoders[camera](batch[camera])
-        if self.cfg.cond == "flow":
-            return c + self.cond_encoder(batch["flow"], batch["point_is_ee"])
-        if self.cfg.cond == "goal":
-            return c + self.cond_encoder(batch["goal"])
-        return c + self.cond_encoder(batch["words"])
+        cond = batch["condition"] if "condition" in batch else self.condition(batch)
+        return c + cond
 
     def velocity(self, a_r: torch.Tensor, r: torch.Tensor, context: torch.Tensor) -> torch.Tensor:
         """u(a^r, r | O, c) `(B, C, ACTION_DIM)` for normalized `a_r` and times `r (B,)`."""
