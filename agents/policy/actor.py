@@ -284,7 +284,7 @@ class EpisodeActor:
         condition = self._condition(obs, info, R, seed)
         self.flow = condition.get("flow")
         with torch.inference_mode():  # once per episode: the same at every call
-            self.condition = {"condition": policy.model.condition(condition)}
+            self.condition_embedding = policy.model.condition(condition)
         if self.flow is not None:
             flow = self.flow[0].cpu().numpy()
             self.stats.flow_ade_px = flow_ade_px(flow, self.reference_flow_px, self.point_is_ee, R)
@@ -331,7 +331,8 @@ class EpisodeActor:
         }
         state = robot_state(self.frame, obs["qpos"], obs["ee_pose"], obs["gripper"])
         batch["state"] = torch.from_numpy(state.astype(np.float32))[None].to(self.device)
-        return {**batch, **self.condition}
+        batch["condition"] = self.condition_embedding
+        return batch
 
     def predict_chunk(self, obs: dict) -> np.ndarray:
         """(chunk, 8) `ee_pose` actions (world) from the current observation."""

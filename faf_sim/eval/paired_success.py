@@ -73,8 +73,6 @@ def study_pairs(rows: Mapping[str, Mapping[str, Any]]) -> list[tuple[str, str]]:
     from .success_stats import study_row
 
     names = list(rows)
-    if len(names) < 2:
-        return []
     reference = study_row(rows, "faf")[0] or study_row(rows, "oracle")[0] or names[0]
     pairs = [(reference, other) for other in names if other != reference]
     diffusion, goal = study_row(rows, "diffusion")[0], study_row(rows, "dp-goal")[0]
