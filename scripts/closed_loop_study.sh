@@ -71,7 +71,8 @@ fi
 
 if [[ $STAGE == all || $STAGE == eval ]]; then
   mkdir -p "$OUT/episodes"
-  TASKS=$(python -c "from faf_sim.registry import tasks; print(' '.join(tasks(benchmark_only=True)))")
+  # TASKS (default all 13) splits a method's tasks over two 1-worker processes at once
+  TASKS=${TASKS:-$(python -c "from faf_sim.registry import tasks; print(' '.join(tasks(benchmark_only=True)))")}
   # One JSON per method and task: a stopped eval loses at most one task's episodes, and is
   # resumed by running this stage again (JSONs already there are kept). Each episode's goal
   # (an expert run on a twin) is computed once and reused by every method (--goal-cache).
