@@ -230,6 +230,23 @@ def test_resume_matches_uninterrupted_run(data_dir, tmp_path, shift_px):
         train(other, data_dir, tmp_path / "resumed", progress=False)
 
 
+def test_resume_mid_epoch_matches_uninterrupted_run(data_dir, tmp_path):
+    # 8 samples at batch 4: two steps an epoch, so step 3 stops inside one. The new epoch
+    # iterator's draw from the global RNG must not shift the noise the resumed steps see.
+    cfg = _cfg("fm", steps=6)
+    cfg = replace(cfg, train=replace(cfg.train, batch_size=4))
+    train(cfg, data_dir, tmp_path / "straight", progress=False)
+    train(cfg, data_dir, tmp_path / "resumed", stop_after=3, progress=False)
+    train(cfg, data_dir, tmp_path / "resumed", progress=False)
+    a = (tmp_path / "straight" / "loss.csv").read_text().strip().splitlines()[1:]
+    b = (tmp_path / "resumed" / "loss.csv").read_text().strip().splitlines()[1:]
+    assert [r.split(",")[:2] for r in a] == [r.split(",")[:2] for r in b]
+    a = torch.load(tmp_path / "straight" / CHECKPOINT_NAME, weights_only=False)["model"]
+    b = torch.load(tmp_path / "resumed" / CHECKPOINT_NAME, weights_only=False)["model"]
+    for key in a:
+        torch.testing.assert_close(a[key], b[key], rtol=0, atol=0)
+
+
 def test_snapshots_keep_the_run_at_their_steps_and_leave_the_training_alone(data_dir, tmp_path):
     cfg = _cfg("faf", steps=4)
     train(cfg, data_dir, tmp_path / "plain", progress=False)

@@ -158,13 +158,15 @@ def train(
         opt, lambda s: lr_factor(s, tc.warmup_steps, tc.steps)
     )
     step = 0
+    resumed_rng = None
     if resumed is not None:
         model.load_state_dict(resumed["model"])
         ema.model.load_state_dict(resumed["ema"])
         opt.load_state_dict(resumed["optimizer"])
         sched.load_state_dict(resumed["scheduler"])
         step = int(resumed["step"])
-        torch.set_rng_state(resumed["rng"][rank] if world > 1 else resumed["rng"])
+        resumed_rng = resumed["rng"][rank] if world > 1 else resumed["rng"]
+        torch.set_rng_state(resumed_rng)
     if rank == 0:
         write_record(out, record, step)
     net = model
@@ -215,7 +217,14 @@ def train(
     while step < end:
         epoch, skip = divmod(step, steps_per_epoch)
         sampler.set_epoch(epoch)
-        for i, batch in enumerate(loader):
+        batches = iter(loader)
+        if skip and resumed_rng is not None:
+            # Making an epoch's iterator draws from the global RNG (the DataLoader's base
+            # seed). The uninterrupted run drew it at the epoch's start, before the state the
+            # checkpoint saved; a resume mid-epoch draws it again, so put that state back.
+            torch.set_rng_state(resumed_rng)
+        resumed_rng = None
+        for i, batch in enumerate(batches):
             if i < skip:
                 continue  # resume mid-epoch where the checkpoint left off
             batch = {key: val.to(device, non_blocking=True) for key, val in batch.items()}
