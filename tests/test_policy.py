@@ -21,6 +21,7 @@ from faf_sim.agents.policy.dataset import (
     DataError,
     PolicyDataset,
     load_policy_demos,
+    normalizer_actions,
     word_ids,
 )
 from faf_sim.agents.policy.model import ChunkPolicy, PointFlowEncoder, action_statistics
@@ -70,6 +71,30 @@ def test_actions_round_trip_through_the_episode_frame():
     assert np.allclose(origin[:3], [0, 0, 0.5])
     ahead = frame.position_out(np.array([1.0, 0.0, 0.0]))
     assert np.allclose(ahead, [0.3 + np.cos(0.7), -0.2 + np.sin(0.7), 0.0])
+
+
+def test_actions_round_trip_through_the_grasp_site_frame():
+    rng = np.random.default_rng(5)
+    frame = A.EpisodeFrame(0.1, 0.4, -1.2)
+    ee_world = np.concatenate([rng.uniform(-1, 1, (4, 3)), random_quats(4, seed=6)], 1)
+    ee = A.encode_pose(frame, ee_world)  # (4, 9): four chunks' grasp-site poses
+    actions = np.concatenate(
+        [rng.uniform(-1, 1, (4, 6, 3)), random_quats(24, seed=7).reshape(4, 6, 4),
+         rng.uniform(0, 1, (4, 6, 1))], -1,
+    )  # fmt: skip
+    episode = A.encode_actions(frame, actions)
+    relative = A.to_ee_frame(ee, episode)
+    assert relative.shape == (4, 6, A.ACTION_DIM)
+    assert np.allclose(A.from_ee_frame(ee, relative), episode, atol=1e-9)
+    assert np.array_equal(relative[..., 9], episode[..., 9])  # the gripper is not moved
+    # holding the hand where it is is the identity; 5 cm along the hand's own x axis is
+    # (0.05, 0, 0) whatever the hand's pose
+    ahead = ee_world.copy()
+    ahead[:, :3] += 0.05 * A.quat_to_matrix(ee_world[:, 3:])[:, :, 0]
+    held = A.to_ee_frame(ee, A.encode_pose(frame, np.stack([ee_world, ahead], 1)))
+    assert np.allclose(held[:, 0, :3], 0, atol=1e-12)
+    assert np.allclose(held[:, 0, 3:9], [1, 0, 0, 0, 1, 0], atol=1e-12)
+    assert np.allclose(held[:, 1, :3], [0.05, 0, 0], atol=1e-12)
 
 
 def test_state_of_the_robot_at_reset_has_its_base_at_the_origin():
@@ -162,6 +187,30 @@ def test_dataset_samples_hold_the_chunk_and_its_padding(policy_data):
     assert sample["actions"].shape == (cfg.chunk, A.ACTION_DIM)
     assert torch.equal(sample["actions"][0], sample["actions"][-1])  # padded with the last
     assert sample["head_rgbd_sensor"].shape == (3, 16, 16) and sample["flow"].shape == (8, 100, 2)
+
+
+def test_ee_frame_samples_are_the_episode_chunk_seen_from_the_hand_at_t(policy_data, tmp_path):
+    cfg = tiny("flow")
+    demos = load_policy_demos(policy_data, cfg)
+    resolved = resolve_config(cfg, demos)
+    ee_cfg = replace(resolved, action_frame="ee")
+    episode, relative = PolicyDataset(demos, resolved), PolicyDataset(demos, ee_cfg)
+    i = 5
+    d, t = (int(v) for v in episode.index[i])
+    ee = demos.state[int(demos.frame_start[d]) + t, :9]
+    back = A.from_ee_frame(ee, relative[i]["actions"].double().numpy())
+    assert np.allclose(back, episode[i]["actions"].double().numpy(), atol=1e-5)
+    assert not torch.allclose(relative[i]["actions"], episode[i]["actions"])
+    # the normalizer is fitted on every sample's relative chunk; the run keeps the frame
+    assert normalizer_actions(demos, ee_cfg).shape == (demos.num_samples * cfg.chunk, A.ACTION_DIM)
+    assert normalizer_actions(demos, resolved) is demos.actions
+    train_policy(replace(cfg, action_frame="ee"), policy_data, tmp_path / "run", progress=False)
+    assert load_config(tmp_path / "run" / "config.json").action_frame == "ee"
+    values = json.loads((tmp_path / "run" / "config.json").read_text())
+    del values["action_frame"]  # a run from before the option: the episode frame
+    assert from_dict(values).action_frame == "episode"
+    with pytest.raises(ValueError, match="action_frame"):
+        replace(cfg, action_frame="world")
 
 
 def test_observations_take_the_configured_size_and_never_more_than_the_data_has(policy_data):

@@ -118,6 +118,31 @@ def decode_actions(frame: EpisodeFrame, actions: np.ndarray) -> np.ndarray:
     return np.concatenate([frame.position_out(a[..., :3]), matrix_to_quat(rot), gripper], -1)
 
 
+ACTION_FRAMES = ("episode", "ee")  # PolicyConfig.action_frame
+
+
+def to_ee_frame(ee: np.ndarray, actions: np.ndarray) -> np.ndarray:
+    """(..., C, 10) episode-frame actions -> the same relative to `ee` (..., 9), the grasp
+    site's pose [p, r6] (episode frame) when the chunk was predicted: p' = Rᵀ (p - p_ee),
+    R' = Rᵀ R_a, the gripper as it is (UMI's relative trajectory, Chi et al. 2024)."""
+    ee = np.asarray(ee, dtype=np.float64)[..., None, :]
+    a = np.asarray(actions, dtype=np.float64)
+    rot_ee = r6_to_matrix(ee[..., 3:9])  # (..., 1, 3, 3)
+    p = np.einsum("...ji,...j->...i", rot_ee, a[..., :3] - ee[..., :3])
+    rot = np.swapaxes(rot_ee, -1, -2) @ r6_to_matrix(a[..., 3:9])
+    return np.concatenate([p, matrix_to_r6(rot), a[..., 9:10]], axis=-1)
+
+
+def from_ee_frame(ee: np.ndarray, actions: np.ndarray) -> np.ndarray:
+    """The inverse of `to_ee_frame`: (..., C, 10) actions relative to `ee` -> episode frame."""
+    ee = np.asarray(ee, dtype=np.float64)[..., None, :]
+    a = np.asarray(actions, dtype=np.float64)
+    rot_ee = r6_to_matrix(ee[..., 3:9])
+    p = np.einsum("...ij,...j->...i", rot_ee, a[..., :3]) + ee[..., :3]
+    rot = rot_ee @ r6_to_matrix(a[..., 3:9])
+    return np.concatenate([p, matrix_to_r6(rot), a[..., 9:10]], axis=-1)
+
+
 def robot_state(frame: EpisodeFrame, qpos: np.ndarray, ee_pose: np.ndarray, gripper) -> np.ndarray:
     """(..., 21) policy state s_t: the grasp-site pose in the episode frame [p, r6] (9), the
     gripper opening (1), the base pose in the episode frame [x, y, cos yaw, sin yaw] (4) and

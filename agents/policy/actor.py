@@ -29,7 +29,7 @@ from ..common.data_record import read_record
 from ..flow.config import load_config as load_flow_config
 from ..flow.dataset import flow_inputs, to_normalized, to_pixels
 from ..flow.models import load_run as load_flow_run
-from .actions import EpisodeFrame, decode_actions, robot_state
+from .actions import EpisodeFrame, decode_actions, encode_pose, from_ee_frame, robot_state
 from .config import PolicyConfig, is_policy_config, load_config
 from .dataset import resize_images, word_ids
 from .model import ChunkPolicy
@@ -341,7 +341,10 @@ class EpisodeActor:
             self.observation_batch(obs), steps=self.cfg.ode_steps, generator=self.generator
         )
         self.call_ms.append(1000.0 * (time.perf_counter() - start))
-        return decode_actions(self.frame, chunk[0].cpu().double().numpy())
+        actions = chunk[0].cpu().double().numpy()
+        if self.cfg.action_frame == "ee":  # relative to the grasp site now
+            actions = from_ee_frame(encode_pose(self.frame, obs["ee_pose"]), actions)
+        return decode_actions(self.frame, actions)
 
     def act(self, obs: dict) -> np.ndarray:
         if not self.queue:

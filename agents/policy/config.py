@@ -14,6 +14,7 @@ from pathlib import Path
 from faf_sim.robot import constants as C
 
 from ..common.train_config import TrainConfig, build_dataclass
+from .actions import ACTION_FRAMES
 
 CONDITIONS = ("flow", "goal", "lang")
 FLOW_ENCODERS = ("flat", "points")  # PolicyModelConfig.flow_encoder (agents/policy/model.py)
@@ -63,6 +64,10 @@ class PolicyConfig:
     chunk: int = 16  # actions predicted per call (1.6 s at 10 Hz)
     execute: int = 8  # of them executed before the next call (receding horizon)
     ode_steps: int = 10  # Euler steps of the action ODE from r = 0 to 1
+    # the frame of the predicted chunk (agents/policy/actions.py): "episode", the base's frame
+    # at reset; "ee", relative to the grasp site's pose when the chunk is predicted. Runs from
+    # before this option are "episode".
+    action_frame: str = "episode"
     horizon: int = 8  # H of the conditioning flow
     num_points: int = 100  # N of the conditioning flow
     model: PolicyModelConfig = field(default_factory=PolicyModelConfig)
@@ -84,6 +89,10 @@ class PolicyConfig:
         if self.model.flow_encoder not in FLOW_ENCODERS:
             raise ValueError(
                 f"unknown flow_encoder {self.model.flow_encoder!r}; expected one of {FLOW_ENCODERS}"
+            )
+        if self.action_frame not in ACTION_FRAMES:
+            raise ValueError(
+                f"unknown action_frame {self.action_frame!r}; expected one of {ACTION_FRAMES}"
             )
         if self.ode_steps < 1:
             raise ValueError(f"ode_steps must be >= 1, got {self.ode_steps}")

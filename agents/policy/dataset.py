@@ -7,9 +7,10 @@ A sample at control step t of a demo is (O_t, s_t, c, a_{t:t+C}):
   frames from 0 to the success step, as the flow models are trained on, normalized
   x = 2 uv / R - 1) with the EE labels of its points, or the goal frame G, or the
   instruction's word ids;
-- a_{t:t+C}: the next C `ee_pose` actions in the episode frame (actions.encode_actions),
-  past the demo's end padded with its last action (Diffusion Policy's padding: the policy
-  learns to hold still once done).
+- a_{t:t+C}: the next C `ee_pose` actions in the episode frame (actions.encode_actions), or
+  relative to the grasp site's pose at t (`action_frame = "ee"`, actions.to_ee_frame), past
+  the demo's end padded with its last action (Diffusion Policy's padding: the policy learns to
+  hold still once done).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from faf_sim.data.reader import frame_indices
 
 from ..common.data_record import make_record
 from ..flow.dataset import task_files, to_normalized
-from .actions import EpisodeFrame, encode_actions, robot_state
+from .actions import EpisodeFrame, encode_actions, robot_state, to_ee_frame
 from .config import PolicyConfig
 
 MAX_WORDS = 12  # instruction length in words (the longest of the 13 tasks' has 8)
@@ -206,6 +207,39 @@ def data_record(data_dir: str | Path, demos: PolicyDemos) -> dict:
     return {**record, "steps": demos.num_samples}
 
 
+def chunk_steps(demos: PolicyDemos, d: int, t: int, chunk: int) -> np.ndarray:
+    """(chunk,) indices into `demos.actions` of the chunk at step t of demo d: the demo's last
+    action repeated past its end."""
+    steps = np.minimum(np.arange(t, t + chunk), int(demos.num_actions[d]) - 1)
+    return int(demos.action_start[d]) + steps
+
+
+def chunk_actions(demos: PolicyDemos, cfg: PolicyConfig, d: int, t: int) -> np.ndarray:
+    """(chunk, ACTION_DIM) float32: the actions the policy learns to predict at step t of demo
+    d, in `cfg.action_frame` (relative to the grasp site at frame t for "ee")."""
+    actions = demos.actions[chunk_steps(demos, d, t, cfg.chunk)]
+    if cfg.action_frame == "ee":
+        ee = demos.state[int(demos.frame_start[d]) + t, :9]
+        actions = to_ee_frame(ee, actions).astype(np.float32)
+    return actions
+
+
+def normalizer_actions(demos: PolicyDemos, cfg: PolicyConfig) -> np.ndarray:
+    """(M, ACTION_DIM): the actions the action normalizer is fitted on. In the episode frame,
+    every demo action once (runs from before `action_frame` are fitted so); relative to the
+    EE, every action of every sample's chunk, since the same action differs chunk to chunk."""
+    if cfg.action_frame == "episode":
+        return demos.actions
+    rows = []
+    for d in range(len(demos)):
+        T = int(demos.num_actions[d])
+        steps = np.minimum(np.arange(T)[:, None] + np.arange(cfg.chunk)[None], T - 1)
+        ee = demos.state[int(demos.frame_start[d]) + np.arange(T), :9]  # (T, 9)
+        rel = to_ee_frame(ee, demos.actions[int(demos.action_start[d]) + steps])
+        rows.append(rel.reshape(-1, rel.shape[-1]).astype(np.float32))
+    return np.concatenate(rows)
+
+
 class PolicyDataset(torch.utils.data.Dataset):
     """Torch view of `PolicyDemos`: one dict sample per control step of every demo.
 
@@ -229,13 +263,12 @@ class PolicyDataset(torch.utils.data.Dataset):
         d, t = (int(v) for v in self.index[i])
         demos, cfg = self.demos, self.cfg
         frame = int(demos.frame_start[d]) + t
-        steps = np.minimum(np.arange(t, t + cfg.chunk), int(demos.num_actions[d]) - 1)
         sample = {
             camera: torch.from_numpy(demos.images[camera][frame]).float() / 255.0
             for camera in cfg.model.cameras
         }
         sample["state"] = torch.from_numpy(demos.state[frame])
-        sample["actions"] = torch.from_numpy(demos.actions[int(demos.action_start[d]) + steps])
+        sample["actions"] = torch.from_numpy(chunk_actions(demos, cfg, d, t))
         if cfg.cond == "flow":
             sample["flow"] = torch.from_numpy(demos.flow[d])
             sample["point_is_ee"] = torch.from_numpy(demos.point_is_ee[d])

@@ -16,7 +16,14 @@ from ..common.train import train
 from ..flow.dataset import task_files
 from .augment import make_augment
 from .config import PolicyConfig
-from .dataset import DataError, PolicyDataset, data_record, load_policy_demos, vocabulary
+from .dataset import (
+    DataError,
+    PolicyDataset,
+    data_record,
+    load_policy_demos,
+    normalizer_actions,
+    vocabulary,
+)
 from .model import ChunkPolicy
 
 
@@ -37,7 +44,9 @@ def resolve_config(cfg: PolicyConfig, demos) -> PolicyConfig:
 def build_policy(cfg: PolicyConfig, demos) -> ChunkPolicy:
     """A new policy whose normalizers are fitted on `demos`."""
     model = ChunkPolicy(cfg)
-    model.set_statistics(torch.from_numpy(demos.actions), torch.from_numpy(demos.state))
+    model.set_statistics(
+        torch.from_numpy(normalizer_actions(demos, cfg)), torch.from_numpy(demos.state)
+    )
     return model
 
 

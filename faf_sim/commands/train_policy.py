@@ -96,6 +96,13 @@ def register(subparsers) -> None:
         "points and over all)",
     )
     p.add_argument(
+        "--action-frame",
+        choices=("episode", "ee"),
+        default=None,
+        help="the frame of the predicted actions: episode (the base's frame at reset, the "
+        "preset's) or ee (relative to the grasp site's pose when the chunk is predicted)",
+    )
+    p.add_argument(
         "--image-size",
         type=_image_size,
         default=None,
@@ -120,6 +127,8 @@ def build_config(args: argparse.Namespace):
         cfg = replace(cfg, model=replace(cfg.model, cameras=args.cameras))
     if args.image_size:
         cfg = replace(cfg, model=replace(cfg.model, image_size=args.image_size))
+    if args.action_frame:
+        cfg = replace(cfg, action_frame=args.action_frame)
     if args.resnet_weights:
         cfg = replace(cfg, model=replace(cfg.model, resnet_weights=str(args.resnet_weights)))
     if args.flow_encoder:
