@@ -405,6 +405,37 @@ def test_prediction_with_the_modulations_computed_once_is_the_euler_ode_of_veloc
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("action_frame", ["episode", "ee"])
+def test_the_actor_decodes_chunks_in_the_runs_action_frame(action_frame):
+    """A chunk of identity poses (position 0, rotation I, gripper 0.3): in the EE frame it
+    holds the hand where it is now, in the episode frame it goes to the frame's origin."""
+    cfg = replace(preset("tiny", "flow"), chunk=3, execute=2, action_frame=action_frame)
+    identity = torch.tensor([0, 0, 0, 1, 0, 0, 0, 1, 0, 0.3]).repeat(1, 3, 1)
+
+    class StubModel:
+        def predict(self, batch, steps=None, generator=None):
+            return identity
+
+    class StubActor(EpisodeActor):
+        def __init__(self):
+            self.cfg, self.call_ms, self.generator = cfg, [], None
+            self.policy = type("P", (), {"model": StubModel()})()
+            self.frame = A.EpisodeFrame(0.5, -0.3, 0.4)
+
+        def observation_batch(self, obs):
+            return {}
+
+    ee_pose = np.concatenate([[1.1, 0.2, 0.8], random_quats(1, seed=8)[0]])
+    chunk = StubActor().predict_chunk({"ee_pose": ee_pose})
+    assert chunk.shape == (3, 8) and np.allclose(chunk[:, 7], 0.3)
+    held = np.allclose(chunk[:, :3], ee_pose[:3]) and np.allclose(
+        np.abs(chunk[:, 3:7] @ ee_pose[3:]), 1.0
+    )
+    assert held == (action_frame == "ee")
+    if action_frame == "episode":
+        assert np.allclose(chunk[:, :3], [0.5, -0.3, 0.0])
+
+
 def test_a_policy_trained_on_one_demo_replays_its_seed_to_success(tmp_path):
     """The whole closed loop on the smallest case: one ReachTarget demo (seed 7) collected,
     a tiny flow-conditioned policy overfit to it with its exact flow, then `faf-sim eval
