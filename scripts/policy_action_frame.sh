@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# Do actions relative to the hand fix the picks? (results/closed_loop/action_frame/)
+#
+# The cpu preset's policy predicts its chunk of `ee_pose` targets in the episode frame (the
+# base's frame at reset). To reach an object that the moving head and hand cameras see, it must
+# turn what it sees into a position in a frame the cameras have driven away from; in the five
+# carrying tasks it closes the hand centimetres from the object and carries nothing
+# (results/closed_loop/flow_encoder/, image_size/). With `--action-frame ee` the chunk is
+# relative to the grasp site's pose when it is predicted (UMI's relative trajectory): "2 cm
+# ahead of the hand" is the same action wherever the base has driven. This trains the flow
+# policy of the cpu preset (1800 steps, snapshots 600 and 1200) so, and scores the Oracle of
+# both frames on the validation seeds 2000+, the ee run at its three steps; then its last
+# checkpoint as the Oracle and driven by Flow as Flow on the report seeds 1000-1019, paired with
+# the committed episode-frame rows of results/closed_loop/cpu_64px/, and the grasps of the
+# carrying episodes of both runs.
+#
+# The choice is made on the validation seeds only, and was fixed before scoring: ee becomes
+# the cpu preset's action frame if its Oracle at step 1800 beats the episode frame's there.
+#
+#   bash scripts/policy_action_frame.sh              # all of it (~2 h on a 2-core machine)
+#   STAGE=eval bash scripts/policy_action_frame.sh   # only the validation evaluations
+#
+# Every step resumes: the training from its --out, the evals one JSON per row and task. Never
+# run an eval beside a 2-thread training (six times slower); two 1-thread jobs share 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+STAGE=${STAGE:-all}
+DATA=${DATA:-data}        # faf-sim collect --tasks all --episodes 30 --out data/ (gaze on)
+RUNS=${RUNS:-runs}
+OUT=${OUT:-results/closed_loop/action_frame}
+THREADS=${THREADS:-2}
+WORKERS=${WORKERS:-2}
+EVAL_THREADS=${EVAL_THREADS:-1}         # per eval worker: an episode replays only at the same
+VALID_EPISODES=${VALID_EPISODES:-5}     # per task and row, seeds 2000..
+REPORT_EPISODES=${REPORT_EPISODES:-20}  # seeds 1000.., as the committed rows
+RUN="$RUNS/policy_flow_ee"
+BASE_RUN=${BASE_RUN:-$RUNS/policy_flow}  # the episode-frame run of scripts/closed_loop_study.sh
+FLOW_RUN=${FLOW_RUN:-$RUNS/flow_faf}     # its Flow as Flow run
+BASE_EPISODES=${BASE_EPISODES:-results/closed_loop/cpu_64px/episodes}  # its report rows
+SNAPSHOTS="600 1200"
+CARRYING="BinPicking,PutFruitOnPlate,BussingTable,StackCup,StackBlock"
+
+if [[ $STAGE == all || $STAGE == train ]]; then
+  faf-sim train-policy --cond flow --action-frame ee --data "$DATA" --preset cpu \
+    --snapshot-steps 600,1200 --out "$RUN" --threads "$THREADS" --no-progress
+fi
+
+mkdir -p "$OUT/episodes"
+source scripts/study_eval.sh
+TASKS=$BENCHMARK_TASKS
+one() {  # POLICY LABEL POLICY_RUN SEED_START EPISODES TASK [eval options]: into <LABEL>_<TASK>
+  eval_once "$OUT/episodes/$2_$6.json" "$@" --threads "$EVAL_THREADS"
+}
+
+if [[ $STAGE == all || $STAGE == eval ]]; then
+  for t in $TASKS; do  # the decision: both frames' last checkpoints on validation seeds
+    one oracle "ee@step1800" "$RUN" 2000 "$VALID_EPISODES" "$t"
+    one oracle "episode@step1800" "$BASE_RUN" 2000 "$VALID_EPISODES" "$t"
+  done
+  for t in $TASKS; do  # the ee run's curve
+    for step in $SNAPSHOTS; do
+      one oracle "ee@step$step" "$RUN/snapshots/$(basename "$RUN")_step$step" 2000 \
+        "$VALID_EPISODES" "$t"
+    done
+  done
+fi
+
+if [[ $STAGE == all || $STAGE == report ]]; then
+  for t in $TASKS; do
+    one oracle "oracle-ee" "$RUN" 1000 "$REPORT_EPISODES" "$t"
+  done
+  for t in $TASKS; do
+    one faf "faf-ee" "$RUN" 1000 "$REPORT_EPISODES" "$t" --flow-run "$FLOW_RUN"
+  done
+fi
+
+if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the carrying episodes close the hand
+  seeds=2000-$((2000 + VALID_EPISODES - 1))
+  [[ -f $OUT/grasp_ee.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
+    --policy-run "$RUN" --tasks "$CARRYING" --seeds "$seeds" --goal-cache "$RUNS/goals" \
+    --json "$OUT/grasp_ee.json"
+  [[ -f $OUT/grasp_episode.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
+    --policy-run "$BASE_RUN" --tasks "$CARRYING" --seeds "$seeds" --goal-cache "$RUNS/goals" \
+    --json "$OUT/grasp_episode.json"
+fi
+
+if [[ $STAGE == all || $STAGE == table ]]; then
+  faf-sim eval-table "$OUT"/episodes/episode@step1800_*.json "$OUT"/episodes/ee@step*_*.json \
+    --json "$OUT/validation.json"
+  if compgen -G "$OUT/episodes/oracle-ee_*.json" > /dev/null; then
+    rows=("$BASE_EPISODES"/oracle_*.json "$OUT"/episodes/oracle-ee_*.json)
+    if compgen -G "$OUT/episodes/faf-ee_*.json" > /dev/null; then
+      rows+=("$BASE_EPISODES"/faf_*.json "$OUT"/episodes/faf-ee_*.json)
+    fi
+    faf-sim eval-table "${rows[@]}" --common-episodes --json "$OUT/report_seeds.json"
+  fi
+fi
