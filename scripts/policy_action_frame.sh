@@ -9,15 +9,14 @@
 # relative to the grasp site's pose when it is predicted (UMI's relative trajectory): "2 cm
 # ahead of the hand" is the same action wherever the base has driven. This trains the flow
 # policy of the cpu preset (1800 steps, snapshots 600 and 1200) so, and scores the Oracle of
-# both frames on the validation seeds 2000+, the ee run at its three steps; then its last
-# checkpoint as the Oracle and driven by Flow as Flow on the report seeds 1000-1019, paired with
-# the committed episode-frame rows of results/closed_loop/cpu_64px/, and the grasps of the
-# carrying episodes of both runs.
+# both frames on the validation seeds 2000+, the ee run at its three steps, and the grasps of
+# the carrying episodes of both runs.
 #
 # The choice is made on the validation seeds only, and was fixed before scoring: ee becomes
-# the cpu preset's action frame if its Oracle at step 1800 beats the episode frame's there.
+# the cpu preset's action frame if its Oracle at step 1800 beats the episode frame's there
+# (then its report rows would follow; it did not: results/closed_loop/action_frame/).
 #
-#   bash scripts/policy_action_frame.sh              # all of it (~2 h on a 2-core machine)
+#   bash scripts/policy_action_frame.sh              # all of it (~80 min on a 2-core machine)
 #   STAGE=eval bash scripts/policy_action_frame.sh   # only the validation evaluations
 #
 # Every step resumes: the training from its --out, the evals one JSON per row and task. Never
@@ -32,11 +31,8 @@ THREADS=${THREADS:-2}
 WORKERS=${WORKERS:-2}
 EVAL_THREADS=${EVAL_THREADS:-1}         # torch threads per eval worker: episodes replay at one count
 VALID_EPISODES=${VALID_EPISODES:-5}     # per task and row, seeds 2000..
-REPORT_EPISODES=${REPORT_EPISODES:-20}  # seeds 1000.., as the committed rows
 RUN="$RUNS/policy_flow_ee"
 BASE_RUN=${BASE_RUN:-$RUNS/policy_flow}  # the episode-frame run of scripts/closed_loop_study.sh
-FLOW_RUN=${FLOW_RUN:-$RUNS/flow_faf}     # its Flow as Flow run
-BASE_EPISODES=${BASE_EPISODES:-results/closed_loop/cpu_64px/episodes}  # its report rows
 SNAPSHOTS="600 1200"
 CARRYING="BinPicking,PutFruitOnPlate,BussingTable,StackCup,StackBlock"
 
@@ -65,15 +61,6 @@ if [[ $STAGE == all || $STAGE == eval ]]; then
   done
 fi
 
-if [[ $STAGE == all || $STAGE == report ]]; then
-  for t in $TASKS; do
-    one oracle "oracle-ee" "$RUN" 1000 "$REPORT_EPISODES" "$t"
-  done
-  for t in $TASKS; do
-    one faf "faf-ee" "$RUN" 1000 "$REPORT_EPISODES" "$t" --flow-run "$FLOW_RUN"
-  done
-fi
-
 if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the carrying episodes close the hand
   seeds=2000-$((2000 + VALID_EPISODES - 1))
   [[ -f $OUT/grasp_ee.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
@@ -87,11 +74,4 @@ fi
 if [[ $STAGE == all || $STAGE == table ]]; then
   faf-sim eval-table "$OUT"/episodes/episode@step1800_*.json "$OUT"/episodes/ee@step*_*.json \
     --json "$OUT/validation.json"
-  if compgen -G "$OUT/episodes/oracle-ee_*.json" > /dev/null; then
-    rows=("$BASE_EPISODES"/oracle_*.json "$OUT"/episodes/oracle-ee_*.json)
-    if compgen -G "$OUT/episodes/faf-ee_*.json" > /dev/null; then
-      rows+=("$BASE_EPISODES"/faf_*.json "$OUT"/episodes/faf-ee_*.json)
-    fi
-    faf-sim eval-table "${rows[@]}" --common-episodes --json "$OUT/report_seeds.json"
-  fi
 fi
