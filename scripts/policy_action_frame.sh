@@ -72,6 +72,7 @@ if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the carrying episodes c
 fi
 
 if [[ $STAGE == all || $STAGE == table ]]; then
-  faf-sim eval-table "$OUT"/episodes/episode@step1800_*.json "$OUT"/episodes/ee@step*_*.json \
-    --json "$OUT/validation.json"
+  faf-sim eval-table "$OUT"/episodes/episode@step1800_*.json "$OUT"/episodes/ee@step1800_*.json \
+    --json "$OUT/validation.json"  # the decision, paired on the same episodes
+  faf-sim eval-table "$OUT"/episodes/ee@step*_*.json --json "$OUT/ee_curve.json"  # its steps
 fi
