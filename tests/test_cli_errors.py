@@ -177,6 +177,12 @@ MISTAKES = [
     ("eval --policy expert --json {empty}", "--json {empty}: is a directory"),
     ("eval --policy expert --policy-run {policy_run} --json {new}.json", "takes no --policy-run"),
     ("eval --policy expert --ode-steps 2 --json {new}.json", "takes no --policy-run, --flow-"),
+    ("eval --policy expert --execute 2 --json {new}.json", "--ode-steps or --execute"),
+    ("eval --policy oracle --execute 0 --json {new}.json", "argument --execute: 0 is not >="),
+    (
+        "eval --policy oracle --policy-run {policy_run} --execute 17 --json {new}.json",
+        "--execute 17: more than the 16 actions of a chunk",
+    ),
     ("eval --policy oracle --ode-steps 0 --json {new}.json", "argument --ode-steps: 0 is not >="),
     ("eval --policy oracle --json {new}.json", "--policy oracle needs --policy-run RUN"),
     (

@@ -365,6 +365,11 @@ def test_eval_ode_steps_reach_every_chunk_and_change_it(policy_data, tmp_path):
     assert not np.allclose(one, default, atol=1e-6)
     with pytest.raises(ValueError, match="ode_steps must be >= 1"):
         load_policy(PolicyRequest("oracle", str(run), ode_steps=0))
+    # `eval --execute K` (PolicyRequest.execute): the receding horizon of the actor
+    assert load_policy(PolicyRequest("oracle", str(run), execute=3)).cfg.execute == 3
+    assert load_policy(PolicyRequest("oracle", str(run))).cfg.execute == cfg.execute == 8
+    with pytest.raises(ValueError, match="execute 17 must be in 1..chunk"):
+        load_policy(PolicyRequest("oracle", str(run), execute=17))
 
 
 def test_policy_prediction_is_seeded(policy_data):

@@ -224,6 +224,7 @@ class LearnedPolicy:
         threads=None,
         goal_cache=None,
         ode_steps: int | None = None,
+        execute: int | None = None,
     ):
         self.goal_cache = None if goal_cache is None else str(goal_cache)
         if threads:
@@ -232,6 +233,8 @@ class LearnedPolicy:
         self.cfg, self.flow_cfg = check_runs(method, policy_run, flow_run)
         if ode_steps is not None:  # Euler steps per chunk at inference (PolicyConfig checks them)
             self.cfg = replace(self.cfg, ode_steps=int(ode_steps))
+        if execute is not None:  # receding horizon at inference (PolicyConfig checks it)
+            self.cfg = replace(self.cfg, execute=int(execute))
         self.device = device
         self.model, _ = load_policy(policy_run, device)
         self.flow_model = None

@@ -66,6 +66,13 @@ def register(subparsers) -> None:
         "run's, 10 in its presets); fewer make a call cheaper",
     )
     p.add_argument(
+        "--execute",
+        type=positive_int,
+        default=None,
+        help="learned policies: actions of each chunk executed before the next call (default: "
+        "the policy run's, 8 of 16 in its presets); at most the run's chunk",
+    )
+    p.add_argument(
         "--tasks", type=task_list, default="all", help='"all" (the 13 benchmark tasks) or Name,Name'
     )
     p.add_argument("--episodes", type=positive_int, default=20, help="episodes per task")
@@ -104,9 +111,10 @@ def policy_request(args: argparse.Namespace):
     from faf_sim.eval.rollout import LEARNED_POLICIES, PolicyRequest
 
     if args.policy not in LEARNED_POLICIES:
-        if args.policy_run or args.flow_run or args.ode_steps:
+        if args.policy_run or args.flow_run or args.ode_steps or args.execute:
             raise UserError(
-                f"--policy {args.policy} takes no --policy-run, --flow-run or --ode-steps"
+                f"--policy {args.policy} takes no --policy-run, --flow-run, --ode-steps or "
+                "--execute"
             )
         return PolicyRequest(args.policy), None
     if not args.policy_run:
@@ -117,14 +125,25 @@ def policy_request(args: argparse.Namespace):
     from faf_sim.agents.policy.actor import RunError, check_runs, run_summary
 
     try:
-        check_runs(args.policy, args.policy_run, args.flow_run)
+        cfg, _ = check_runs(args.policy, args.policy_run, args.flow_run)
     except RunError as err:
         raise UserError(str(err)) from None
+    if args.execute and args.execute > cfg.chunk:
+        raise UserError(
+            f"--execute {args.execute}: more than the {cfg.chunk} actions of a chunk of "
+            f"--policy-run {args.policy_run}"
+        )
     threads = args.threads or max(1, (os.cpu_count() or 1) // args.workers)
     if args.goal_cache:
         output_dir(Path(args.goal_cache), "--goal-cache")
     request = PolicyRequest(
-        args.policy, args.policy_run, args.flow_run, threads, args.goal_cache, args.ode_steps
+        args.policy,
+        args.policy_run,
+        args.flow_run,
+        threads,
+        args.goal_cache,
+        args.ode_steps,
+        args.execute,
     )
     runs = {"policy": run_summary(args.policy_run)}
     if args.flow_run:

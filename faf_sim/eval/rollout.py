@@ -81,6 +81,7 @@ class PolicyRequest:
     threads: int | None = None  # torch CPU threads of a learned policy (None: torch's default)
     goal_cache: str | None = None  # directory of goals kept for other runs on the same seeds
     ode_steps: int | None = None  # Euler steps per action chunk (None: the policy run's config)
+    execute: int | None = None  # actions of a chunk executed per call (None: the run's config)
 
 
 def _learned(request: PolicyRequest) -> PolicySource:
@@ -96,6 +97,7 @@ def _learned(request: PolicyRequest) -> PolicySource:
         threads=request.threads,
         goal_cache=request.goal_cache,
         ode_steps=request.ode_steps,
+        execute=request.execute,
     )
 
 
