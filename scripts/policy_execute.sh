@@ -6,8 +6,9 @@
 # carrying tasks the hand closes centimetres from the object (results/closed_loop/image_size/,
 # action_frame/): a policy that looks again sooner could correct the approach. This scores the
 # Oracle of the committed flow policy (runs/policy_flow, scripts/closed_loop_study.sh) with
-# `faf-sim eval --execute K` for K in $KS on the validation seeds 2000+, beside its K = 8 row
-# (the episode-frame row of scripts/policy_action_frame.sh, the same episodes). No training.
+# `faf-sim eval --execute K` for K in $KS on the validation seeds 2000+; its K = 8 row is the
+# run's own setting, whose episodes are those of the episode-frame row of
+# scripts/policy_action_frame.sh (BASE_VALID) bit for bit. No training.
 #
 # The choice is made on the validation seeds only, and was fixed before scoring: a K that beats
 # K = 8 there (the most successes; ties keep 8) is then scored as the Oracle and as FaF on the
@@ -22,7 +23,7 @@ RUNS=${RUNS:-runs}
 OUT=${OUT:-results/closed_loop/execute}
 WORKERS=${WORKERS:-2}
 EVAL_THREADS=${EVAL_THREADS:-1}         # torch threads per eval worker: episodes replay at one count
-KS=${KS:-4 2 16}
+KS=${KS:-8 4 2 16}  # 8: the run's own, again (the same episodes as BASE_VALID's row)
 VALID_EPISODES=${VALID_EPISODES:-5}     # per task and row, seeds 2000..
 REPORT_EPISODES=${REPORT_EPISODES:-20}  # seeds 1000.., as the committed rows
 RUN=${RUN:-$RUNS/policy_flow}
@@ -57,9 +58,13 @@ if [[ $STAGE == report ]]; then
 fi
 
 if [[ $STAGE == eval || $STAGE == table ]]; then
-  rows=("$BASE_VALID"/episode@step1800_*.json)
+  rows=()
   for k in $KS; do rows+=("$OUT"/episodes/execute"$k"_*.json); done
   faf-sim eval-table "${rows[@]}" --json "$OUT/validation.json"
+  if compgen -G "$OUT/episodes/execute8_*.json" > /dev/null; then  # the same episodes again?
+    python scripts/same_episodes.py "$OUT/episodes/execute8_*.json" \
+      "$BASE_VALID/episode@step1800_*.json"
+  fi
   if compgen -G "$OUT/episodes/oracle-execute*_*.json" > /dev/null; then
     faf-sim eval-table "$BASE_REPORT"/oracle_*.json "$OUT"/episodes/oracle-execute*_*.json \
       "$BASE_REPORT"/faf_*.json "$OUT"/episodes/faf-execute*_*.json --common-episodes \
