@@ -409,7 +409,6 @@ def test_prediction_with_the_modulations_computed_once_is_the_euler_ode_of_veloc
     assert not torch.allclose(chunk, model.action_norm.inverse(torch.randn(chunk.shape)))
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("action_frame", ["episode", "ee"])
 def test_the_actor_decodes_chunks_in_the_runs_action_frame(action_frame):
     """A chunk of identity poses (position 0, rotation I, gripper 0.3): in the EE frame it
@@ -441,6 +440,7 @@ def test_the_actor_decodes_chunks_in_the_runs_action_frame(action_frame):
         assert np.allclose(chunk[:, :3], [0.5, -0.3, 0.0])
 
 
+@pytest.mark.slow
 def test_a_policy_trained_on_one_demo_replays_its_seed_to_success(tmp_path):
     """The whole closed loop on the smallest case: one ReachTarget demo (seed 7) collected,
     a tiny flow-conditioned policy overfit to it with its exact flow, then `faf-sim eval
