@@ -207,19 +207,20 @@ def data_record(data_dir: str | Path, demos: PolicyDemos) -> dict:
     return {**record, "steps": demos.num_samples}
 
 
-def chunk_steps(demos: PolicyDemos, d: int, t: int, chunk: int) -> np.ndarray:
-    """(chunk,) indices into `demos.actions` of the chunk at step t of demo d: the demo's last
-    action repeated past its end."""
-    steps = np.minimum(np.arange(t, t + chunk), int(demos.num_actions[d]) - 1)
-    return int(demos.action_start[d]) + steps
+def chunk_steps(demos: PolicyDemos, d: int, t, chunk: int) -> np.ndarray:
+    """(..., chunk) indices into `demos.actions` of the chunks at steps t (an int or an array)
+    of demo d: the demo's last action repeated past its end."""
+    steps = np.asarray(t)[..., None] + np.arange(chunk)
+    return int(demos.action_start[d]) + np.minimum(steps, int(demos.num_actions[d]) - 1)
 
 
-def chunk_actions(demos: PolicyDemos, cfg: PolicyConfig, d: int, t: int) -> np.ndarray:
-    """(chunk, ACTION_DIM) float32: the actions the policy learns to predict at step t of demo
-    d, in `cfg.action_frame` (relative to the grasp site at frame t for "ee")."""
+def chunk_actions(demos: PolicyDemos, cfg: PolicyConfig, d: int, t) -> np.ndarray:
+    """(..., chunk, ACTION_DIM) float32: the actions the policy learns to predict at steps t
+    (an int or an array) of demo d, in `cfg.action_frame` (relative to the grasp site at
+    frame t for "ee")."""
     actions = demos.actions[chunk_steps(demos, d, t, cfg.chunk)]
     if cfg.action_frame == "ee":
-        ee = demos.state[int(demos.frame_start[d]) + t, :9]
+        ee = demos.state[int(demos.frame_start[d]) + np.asarray(t), :9]
         actions = to_ee_frame(ee, actions).astype(np.float32)
     return actions
 
@@ -230,14 +231,11 @@ def normalizer_actions(demos: PolicyDemos, cfg: PolicyConfig) -> np.ndarray:
     EE, every action of every sample's chunk, since the same action differs chunk to chunk."""
     if cfg.action_frame == "episode":
         return demos.actions
-    rows = []
-    for d in range(len(demos)):
-        T = int(demos.num_actions[d])
-        steps = np.minimum(np.arange(T)[:, None] + np.arange(cfg.chunk)[None], T - 1)
-        ee = demos.state[int(demos.frame_start[d]) + np.arange(T), :9]  # (T, 9)
-        rel = to_ee_frame(ee, demos.actions[int(demos.action_start[d]) + steps])
-        rows.append(rel.reshape(-1, rel.shape[-1]).astype(np.float32))
-    return np.concatenate(rows)
+    chunks = [
+        chunk_actions(demos, cfg, d, np.arange(int(demos.num_actions[d])))
+        for d in range(len(demos))
+    ]
+    return np.concatenate([c.reshape(-1, c.shape[-1]) for c in chunks])
 
 
 class PolicyDataset(torch.utils.data.Dataset):
