@@ -1,0 +1,64 @@
+"""The grasp table of the closed-loop studies' READMEs from scripts/grasp_diagnosis.py's JSONs.
+
+One column per JSON (`LABEL=PATH`), one row per measure, over all the episodes of its tasks:
+how many close the hand, how far from the object (horizontally) the first close is, how many
+lift the object 5 cm or more, how many succeed.
+
+    python scripts/grasp_table.py "30 demos=results/.../grasp_demos30.json" \
+        "90 demos=results/.../grasp_demos90.json"
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+from pathlib import Path
+
+LIFT_CM = 5.0
+NEAR_CM = 2.0
+
+
+def column(report: dict) -> dict:
+    episodes = [e for per_task in report["tasks"].values() for e in per_task]
+    closes = [e for e in episodes if e["close_step"] is not None]
+
+    def median(values, digits=1):
+        return f"{statistics.median(values):.{digits}f}" if values else "-"
+
+    return {
+        "episodes": str(len(episodes)),
+        "episodes with a close command": str(len(closes)),
+        "median horizontal offset of the grasp site from the object at the first close [cm]": (
+            median([e["close_dxy_cm"] for e in closes])
+        ),
+        f"first close within {NEAR_CM:.0f} cm horizontally": str(
+            sum(e["close_dxy_cm"] <= NEAR_CM for e in closes)
+        ),
+        "median step of the first close": median([e["close_step"] for e in closes], 0),
+        f"object lifted {LIFT_CM:.0f} cm or more": str(
+            sum(e["lift_cm"] >= LIFT_CM for e in episodes)
+        ),
+        "successes": str(sum(bool(e["success"]) for e in episodes)),
+    }
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("columns", nargs="+", help="LABEL=PATH of a grasp_diagnosis.py JSON")
+    args = p.parse_args()
+    labels, columns = [], []
+    for item in args.columns:
+        label, sep, path = item.partition("=")
+        if not sep or not Path(path).is_file():
+            p.error(f"{item!r}: expected LABEL=PATH of an existing JSON")
+        labels.append(label)
+        columns.append(column(json.loads(Path(path).read_text())))
+    print("| carrying episodes | " + " | ".join(labels) + " |")
+    print("|:---|" + "---:|" * len(labels))
+    for row in columns[0]:
+        print(f"| {row} | " + " | ".join(c[row] for c in columns) + " |")
+
+
+if __name__ == "__main__":
+    main()
