@@ -14,8 +14,8 @@
 # The reading was fixed before scoring: more demos fix the picks if the 90-demo run's Oracle
 # succeeds in 3 or more of the 25 carrying validation episodes where the 30-demo run succeeds
 # in 0 (then "collect more carrying demos" is the advice, and its report rows would follow);
-# the other 8 tasks' success is reported beside it (their share of the samples falls from 62%
-# to about 35%).
+# the other 8 tasks' success is reported beside it (their share of the training samples, the
+# demos' steps, falls from 55% to 29%).
 #
 #   bash scripts/policy_grasp_demos.sh              # all of it (~70 min on a 2-core machine)
 #   STAGE=eval bash scripts/policy_grasp_demos.sh   # only the validation evaluations
