@@ -24,7 +24,12 @@ from faf_sim.agents.policy.dataset import (
     normalizer_actions,
     word_ids,
 )
-from faf_sim.agents.policy.model import ChunkPolicy, PointFlowEncoder, action_statistics
+from faf_sim.agents.policy.model import (
+    ChunkPolicy,
+    PointFlowEncoder,
+    SpatialSoftmax,
+    action_statistics,
+)
 from faf_sim.agents.policy.training import resolve_config, train_policy
 from faf_sim.control.rotations import quat_from_mat
 
@@ -270,6 +275,37 @@ def test_the_flow_encoder_is_a_config_choice_that_runs_keep(policy_data, tmp_pat
     assert from_dict(values).model.flow_encoder == "flat"
     with pytest.raises(ValueError, match="flow_encoder"):
         replace(cfg, model=replace(cfg.model, flow_encoder="graph"))
+
+
+def test_spatial_softmax_pooling_says_where_a_feature_fires_where_averaging_cannot():
+    torch.manual_seed(0)
+    pool = SpatialSoftmax(channels=8, keypoints=4)
+    left, right = torch.zeros(1, 8, 4, 4), torch.zeros(1, 8, 4, 4)
+    left[0, :, 1, 0] = 5.0  # the same feature, at two places in the map
+    right[0, :, 1, 3] = 5.0
+    a, b = pool(left), pool(right)
+    assert a.shape == (1, 8) and a.abs().max() <= 1.0
+    assert not torch.allclose(a, b, atol=1e-3)  # its x coordinates differ
+    assert torch.allclose(a[0, 1::2], b[0, 1::2], atol=1e-5)  # its y do not
+    average = torch.nn.AdaptiveAvgPool2d(1)
+    assert torch.equal(average(left), average(right))
+
+
+def test_the_image_pooling_is_a_config_choice_that_runs_keep(policy_data, tmp_path):
+    cfg = replace(tiny("goal"), model=replace(tiny("goal").model, image_pool="spatial_softmax"))
+    summary = train_policy(cfg, policy_data, tmp_path / "run", progress=False)
+    assert np.isfinite(summary["loss"])
+    saved = load_config(tmp_path / "run" / "config.json")
+    assert saved.model.image_pool == "spatial_softmax"
+    model = ChunkPolicy(saved)
+    encoders = list(model.image_encoders.values()) + [model.cond_encoder]  # and DP-Goal's G
+    assert all(isinstance(e.net.avgpool, SpatialSoftmax) for e in encoders)
+    assert all(e.proj.in_features == 2 * saved.model.keypoints for e in encoders)
+    values = json.loads((tmp_path / "run" / "config.json").read_text())
+    del values["model"]["image_pool"]  # a run from before the option: global averaging
+    assert from_dict(values).model.image_pool == "avg"
+    with pytest.raises(ValueError, match="image_pool"):
+        replace(cfg, model=replace(cfg.model, image_pool="max"))
 
 
 def test_receding_horizon_executes_the_first_actions_of_each_chunk():

@@ -18,6 +18,7 @@ from .actions import ACTION_FRAMES
 
 CONDITIONS = ("flow", "goal", "lang")
 FLOW_ENCODERS = ("flat", "points")  # PolicyModelConfig.flow_encoder (agents/policy/model.py)
+IMAGE_POOLS = ("avg", "spatial_softmax")  # PolicyModelConfig.image_pool (agents/policy/model.py)
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,12 @@ class PolicyModelConfig:
     # the hand's points and over all. Runs from before this option are "flat".
     flow_encoder: str = "flat"
     lang_dim: int = 128  # size of the learned word embeddings (DP-Lang)
+    # how each ResNet-18's last feature map becomes a vector (agents/policy/model.py): "avg",
+    # torchvision's global average (where a feature fires is lost); "spatial_softmax", the
+    # expected image position of each of `keypoints` learned keypoints (robomimic's and
+    # Diffusion Policy's pooling). Runs from before this option are "avg".
+    image_pool: str = "avg"
+    keypoints: int = 32
 
 
 @dataclass(frozen=True)
@@ -89,6 +96,10 @@ class PolicyConfig:
         if self.model.flow_encoder not in FLOW_ENCODERS:
             raise ValueError(
                 f"unknown flow_encoder {self.model.flow_encoder!r}; expected one of {FLOW_ENCODERS}"
+            )
+        if self.model.image_pool not in IMAGE_POOLS:
+            raise ValueError(
+                f"unknown image_pool {self.model.image_pool!r}; expected one of {IMAGE_POOLS}"
             )
         if self.action_frame not in ACTION_FRAMES:
             raise ValueError(

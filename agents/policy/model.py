@@ -65,16 +65,49 @@ def state_statistics(states: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     return states.mean(0), states.std(0)
 
 
+class SpatialSoftmax(nn.Module):
+    """`(B, C, h, w)` features -> `(B, 2 K)`: K keypoints (a 1x1 convolution), each the expected
+    (x, y) in [-1, 1] of a softmax over the map's positions (Levine et al. 2016; the pooling of
+    robomimic's and Diffusion Policy's ResNets). Global averaging keeps what fires but not
+    where; a grasp needs where."""
+
+    def __init__(self, channels: int, keypoints: int):
+        super().__init__()
+        self.conv = nn.Conv2d(channels, keypoints, kernel_size=1)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        h, w = x.shape[-2:]
+        weights = self.conv(x).flatten(2).softmax(-1)  # (B, K, h w)
+        ys, xs = torch.meshgrid(
+            torch.linspace(-1.0, 1.0, h, device=x.device),
+            torch.linspace(-1.0, 1.0, w, device=x.device),
+            indexing="ij",
+        )
+        positions = torch.stack([xs.flatten(), ys.flatten()], dim=-1)  # (h w, 2)
+        return (weights @ positions).flatten(1)  # (B, 2 K)
+
+
 class ImageEncoder(nn.Module):
     """A GroupNorm ResNet-18 (as the flow models') and a projection: `(B, 3, S, S)` in [0, 1]
-    -> `(B, d)`."""
+    -> `(B, d)`. `pool`: "avg" (torchvision's) or "spatial_softmax" over `keypoints`."""
 
-    def __init__(self, hidden: int, group_size: int, weights_path: str | None):
+    def __init__(
+        self,
+        hidden: int,
+        group_size: int,
+        weights_path: str | None,
+        pool: str = "avg",
+        keypoints: int = 32,
+    ):
         super().__init__()
         self.net = resnet18_gn(3, group_size)
         if weights_path:
             load_resnet_state_dict(self.net, weights_path)
-        self.proj = nn.Linear(512, hidden)
+        features = 512
+        if pool == "spatial_softmax":  # in the ResNet's avgpool slot: its state keys stay
+            self.net.avgpool = SpatialSoftmax(512, keypoints)
+            features = 2 * keypoints
+        self.proj = nn.Linear(features, hidden)
         self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1), persistent=False)
         self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1), persistent=False)
 
@@ -169,7 +202,12 @@ class ChunkPolicy(nn.Module):
         m = cfg.model
         self.cameras = tuple(m.cameras)
         self.image_encoders = nn.ModuleDict(
-            {c: ImageEncoder(m.hidden, m.gn_group_size, m.resnet_weights) for c in self.cameras}
+            {
+                c: ImageEncoder(
+                    m.hidden, m.gn_group_size, m.resnet_weights, m.image_pool, m.keypoints
+                )
+                for c in self.cameras
+            }
         )
         self.state_encoder = mlp(STATE_DIM, m.hidden, m.hidden)
         if cfg.cond == "flow":
@@ -180,7 +218,9 @@ class ChunkPolicy(nn.Module):
                     cfg.horizon, cfg.num_points, m.flow_hidden, m.hidden
                 )
         elif cfg.cond == "goal":
-            self.cond_encoder = ImageEncoder(m.hidden, m.gn_group_size, m.resnet_weights)
+            self.cond_encoder = ImageEncoder(
+                m.hidden, m.gn_group_size, m.resnet_weights, m.image_pool, m.keypoints
+            )
         else:
             self.cond_encoder = WordEncoder(len(cfg.vocabulary), m.lang_dim, m.hidden)
         self.time_embed = TimestepEmbedder(m.hidden)

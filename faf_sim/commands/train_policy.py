@@ -96,6 +96,14 @@ def register(subparsers) -> None:
         "points and over all)",
     )
     p.add_argument(
+        "--image-pool",
+        choices=("avg", "spatial_softmax"),
+        default=None,
+        help="how each camera's ResNet-18 map becomes a vector: avg (global average, the "
+        "preset's) or spatial_softmax (the image positions of 32 learned keypoints, as "
+        "Diffusion Policy's encoder)",
+    )
+    p.add_argument(
         "--action-frame",
         choices=("episode", "ee"),
         default=None,
@@ -129,6 +137,8 @@ def build_config(args: argparse.Namespace):
         cfg = replace(cfg, model=replace(cfg.model, image_size=args.image_size))
     if args.action_frame:
         cfg = replace(cfg, action_frame=args.action_frame)
+    if args.image_pool:
+        cfg = replace(cfg, model=replace(cfg.model, image_pool=args.image_pool))
     if args.resnet_weights:
         cfg = replace(cfg, model=replace(cfg.model, resnet_weights=str(args.resnet_weights)))
     if args.flow_encoder:
