@@ -560,3 +560,33 @@ def test_a_condition_computed_once_gives_the_same_chunk(cond):
         assert torch.equal(model.context(cached), model.context(batch))
         other = {**cached, "condition": cached["condition"] + 1.0}
         assert not torch.equal(model.context(other), model.context(batch))
+
+
+@pytest.mark.parametrize("cond", ["flow", "goal"])
+def test_inference_in_channels_last_encodes_as_the_training_layout(cond):
+    """for_inference puts the ResNets' weights (the policy's cameras and DP-Goal's goal image)
+    in channels-last order, a faster kernel at batch 1; the features are the NCHW ones to
+    float rounding, and the run's weights are unchanged."""
+    from faf_sim.agents.policy.benchmark import random_batch
+
+    cfg = replace(preset("cpu", cond), tasks=("ReachTarget",), data_image_size=128)
+    torch.manual_seed(0)
+    nchw = ChunkPolicy(cfg).eval()
+    fast = ChunkPolicy(cfg)
+    fast.load_state_dict(nchw.state_dict())
+    fast.for_inference()
+    assert not fast.training
+    convs = [m for m in fast.modules() if isinstance(m, torch.nn.Conv2d)]
+    assert len(convs) == 20 * (3 if cond == "goal" else 2)
+    assert all(c.weight.is_contiguous(memory_format=torch.channels_last) for c in convs)
+    assert all(
+        torch.equal(a, b) for a, b in zip(nchw.state_dict().values(), fast.state_dict().values())
+    )
+    batch = random_batch(nchw, torch.Generator().manual_seed(1))
+    batch["goal"] = torch.rand(1, 3, 64, 64, generator=torch.Generator().manual_seed(2))
+    with torch.inference_mode():
+        for camera in cfg.model.cameras:
+            a = nchw.image_encoders[camera](batch[camera])
+            b = fast.image_encoders[camera](batch[camera])
+            assert torch.allclose(a, b, atol=1e-5, rtol=1e-4) and a.abs().max() > 0.1
+        assert torch.allclose(nchw.context(batch), fast.context(batch), atol=1e-5, rtol=1e-4)

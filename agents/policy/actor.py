@@ -177,7 +177,7 @@ def load_policy(run_dir, device="cpu", use_ema: bool = True) -> tuple[ChunkPolic
         raise FileNotFoundError(f"{run_dir} has no {CHECKPOINT_NAME}")
     model = ChunkPolicy(cfg)
     model.load_state_dict(state["ema" if use_ema else "model"])
-    return model.to(device).eval(), cfg
+    return model.to(device).for_inference(), cfg
 
 
 def flow_ade_px(flow_norm: np.ndarray, reference_px: np.ndarray, is_ee: np.ndarray, R: float):

@@ -48,7 +48,7 @@ def benchmark(preset_name: str = "cpu", repeats: int = 20, warmup: int = 3, ode_
     cfg = replace(preset(preset_name, "flow"), tasks=("ReachTarget",), data_image_size=128)
     if ode_steps:
         cfg = replace(cfg, ode_steps=int(ode_steps))
-    model = ChunkPolicy(cfg).eval()
+    model = ChunkPolicy(cfg).for_inference()  # as agents/policy/actor.load_policy has it
     generator = torch.Generator().manual_seed(0)
     batch = random_batch(model, generator)
     context = model.context(batch)

@@ -79,7 +79,10 @@ class ImageEncoder(nn.Module):
         self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1), persistent=False)
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
-        return self.proj(self.net((image - self.mean) / self.std))
+        x = (image - self.mean) / self.std
+        if self.net.conv1.weight.is_contiguous(memory_format=torch.channels_last):
+            x = x.contiguous(memory_format=torch.channels_last)  # see ChunkPolicy.for_inference
+        return self.proj(self.net(x))
 
 
 def mlp(in_dim: int, hidden: int, out_dim: int) -> nn.Sequential:
@@ -190,6 +193,16 @@ class ChunkPolicy(nn.Module):
         self.action_norm = Normalizer(ACTION_DIM)
         self.state_norm = Normalizer(STATE_DIM)
         self.register_buffer("positions", torch.arange(cfg.chunk), persistent=False)
+
+    def for_inference(self) -> ChunkPolicy:
+        """Eval mode, with the ResNets' convolution weights in channels-last order: at batch 1
+        on the CPU, PyTorch runs a small NCHW 3x3 convolution through its im2col kernel and a
+        channels-last one through oneDNN, which encodes the two 64 px cameras in ~16 ms
+        instead of ~21 (2 threads; `faf-sim bench-policy`). The features agree to ~1e-6, not
+        bit for bit: episodes evaluated before this replay at their own commits. Training keeps
+        NCHW (its batches already take oneDNN's path)."""
+        self.eval()
+        return self.to(memory_format=torch.channels_last)
 
     def set_statistics(self, actions: torch.Tensor, states: torch.Tensor) -> None:
         """Fit the normalizers on the training set's actions `(M, ACTION_DIM)` and states."""
