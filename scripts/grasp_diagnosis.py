@@ -96,6 +96,7 @@ def main(argv=None) -> int:
 
     import faf_sim  # noqa: F401  (registers the tasks)
     from faf_sim.eval.rollout import PolicyRequest, load_policy
+    from faf_sim.eval.success_stats import LIFTED_M
     from faf_sim.registry import env_id
 
     request = PolicyRequest(
@@ -114,8 +115,9 @@ def main(argv=None) -> int:
         closes = [r["close_dxy_cm"] for r in rows[task] if r["close_dxy_cm"] is not None]
         print(
             f"{task}: closed in {len(closes)}/{len(rows[task])}, median offset at the close "
-            f"{statistics.median(closes) if closes else float('nan'):.1f} cm, lifted >= 5 cm in "
-            f"{sum(r['lift_cm'] >= 5 for r in rows[task])}, succeeded in "
+            f"{statistics.median(closes) if closes else float('nan'):.1f} cm, lifted >= "
+            f"{100 * LIFTED_M:g} cm in {sum(r['lift_cm'] >= 100 * LIFTED_M for r in rows[task])}, "
+            f"succeeded in "
             f"{sum(r['success'] for r in rows[task])}",
             flush=True,
         )

@@ -15,7 +15,9 @@ import json
 import statistics
 from pathlib import Path
 
-LIFT_CM = 5.0
+from faf_sim.eval.success_stats import LIFTED_M  # eval-table's "lifted" threshold
+
+LIFT_CM = 100 * LIFTED_M
 NEAR_CM = 2.0
 
 

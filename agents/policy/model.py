@@ -238,9 +238,9 @@ class ChunkPolicy(nn.Module):
         """Eval mode, with the ResNets' convolution weights in channels-last order: at batch 1
         on the CPU, PyTorch runs a small NCHW 3x3 convolution through its im2col kernel and a
         channels-last one through oneDNN, which encodes the two 64 px cameras in ~19 ms
-        instead of ~22-27 (2 threads; `faf-sim bench-policy`, results/closed_loop/README.md). The features agree to ~1e-6, not
-        bit for bit: episodes evaluated before this replay at their own commits. Training keeps
-        NCHW (its batches already take oneDNN's path)."""
+        instead of ~22-27 (2 threads; `faf-sim bench-policy`, results/closed_loop/README.md).
+        The features agree to ~1e-6, not bit for bit: episodes evaluated before this replay at
+        their own commits. Training keeps NCHW (its batches already take oneDNN's path)."""
         self.eval()
         return self.to(memory_format=torch.channels_last)
 
