@@ -34,7 +34,6 @@ VALID_EPISODES=${VALID_EPISODES:-5}     # per task and row, seeds 2000..
 RUN="$RUNS/policy_flow_ee"
 BASE_RUN=${BASE_RUN:-$RUNS/policy_flow}  # the episode-frame run of scripts/closed_loop_study.sh
 SNAPSHOTS="600 1200"
-CARRYING="BinPicking,PutFruitOnPlate,BussingTable,StackCup,StackBlock"
 
 if [[ $STAGE == all || $STAGE == train ]]; then
   faf-sim train-policy --cond flow --action-frame ee --data "$DATA" --preset cpu \
@@ -44,31 +43,23 @@ fi
 mkdir -p "$OUT/episodes"
 source scripts/study_eval.sh
 TASKS=$BENCHMARK_TASKS
-one() {  # POLICY LABEL POLICY_RUN SEED_START EPISODES TASK [eval options]: into <LABEL>_<TASK>
-  eval_once "$OUT/episodes/$2_$6.json" "$@" --threads "$EVAL_THREADS"
-}
 
 if [[ $STAGE == all || $STAGE == eval ]]; then
   for t in $TASKS; do  # the decision: both frames' last checkpoints on validation seeds
-    one oracle "ee@step1800" "$RUN" 2000 "$VALID_EPISODES" "$t"
-    one oracle "episode@step1800" "$BASE_RUN" 2000 "$VALID_EPISODES" "$t"
+    eval_row oracle "ee@step1800" "$RUN" 2000 "$VALID_EPISODES" "$t"
+    eval_row oracle "episode@step1800" "$BASE_RUN" 2000 "$VALID_EPISODES" "$t"
   done
   for t in $TASKS; do  # the ee run's curve
     for step in $SNAPSHOTS; do
-      one oracle "ee@step$step" "$RUN/snapshots/$(basename "$RUN")_step$step" 2000 \
+      eval_row oracle "ee@step$step" "$RUN/snapshots/$(basename "$RUN")_step$step" 2000 \
         "$VALID_EPISODES" "$t"
     done
   done
 fi
 
 if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the carrying episodes close the hand
-  seeds=2000-$((2000 + VALID_EPISODES - 1))
-  [[ -f $OUT/grasp_ee.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
-    --policy-run "$RUN" --tasks "$CARRYING" --seeds "$seeds" --goal-cache "$RUNS/goals" \
-    --json "$OUT/grasp_ee.json"
-  [[ -f $OUT/grasp_episode.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
-    --policy-run "$BASE_RUN" --tasks "$CARRYING" --seeds "$seeds" --goal-cache "$RUNS/goals" \
-    --json "$OUT/grasp_episode.json"
+  grasp_once "$OUT/grasp_ee.json" "$RUN"
+  grasp_once "$OUT/grasp_episode.json" "$BASE_RUN"
 fi
 
 if [[ $STAGE == all || $STAGE == table ]]; then

@@ -34,14 +34,11 @@ BASE_REPORT=${BASE_REPORT:-results/closed_loop/cpu_64px/episodes}    # its K = 8
 mkdir -p "$OUT/episodes"
 source scripts/study_eval.sh
 TASKS=$BENCHMARK_TASKS
-one() {  # POLICY LABEL POLICY_RUN SEED_START EPISODES TASK [eval options]: into <LABEL>_<TASK>
-  eval_once "$OUT/episodes/$2_$6.json" "$@" --threads "$EVAL_THREADS"
-}
 
 if [[ $STAGE == eval ]]; then
   for k in $KS; do
     for t in $TASKS; do
-      one oracle "execute$k" "$RUN" 2000 "$VALID_EPISODES" "$t" --execute "$k"
+      eval_row oracle "execute$k" "$RUN" 2000 "$VALID_EPISODES" "$t" --execute "$k"
     done
   done
 fi
@@ -49,10 +46,10 @@ fi
 if [[ $STAGE == report ]]; then
   : "${REPORT_K:?REPORT_K=K: the K chosen on the validation seeds}"
   for t in $TASKS; do
-    one oracle "oracle-execute$REPORT_K" "$RUN" 1000 "$REPORT_EPISODES" "$t" --execute "$REPORT_K"
+    eval_row oracle "oracle-execute$REPORT_K" "$RUN" 1000 "$REPORT_EPISODES" "$t" --execute "$REPORT_K"
   done
   for t in $TASKS; do
-    one faf "faf-execute$REPORT_K" "$RUN" 1000 "$REPORT_EPISODES" "$t" --execute "$REPORT_K" \
+    eval_row faf "faf-execute$REPORT_K" "$RUN" 1000 "$REPORT_EPISODES" "$t" --execute "$REPORT_K" \
       --flow-run "$FLOW_RUN"
   done
 fi

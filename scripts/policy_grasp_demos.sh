@@ -59,24 +59,17 @@ fi
 mkdir -p "$OUT/episodes"
 source scripts/study_eval.sh
 TASKS=$BENCHMARK_TASKS
-one() {  # POLICY LABEL POLICY_RUN SEED_START EPISODES TASK [eval options]: into <LABEL>_<TASK>
-  eval_once "$OUT/episodes/$2_$6.json" "$@" --threads "$EVAL_THREADS"
-}
 
 if [[ $STAGE == all || $STAGE == eval ]]; then
   for t in $TASKS; do  # the reading: both runs' last checkpoints on validation seeds
-    one oracle "demos90@step1800" "$RUN" 2000 "$VALID_EPISODES" "$t"
-    one oracle "demos30@step1800" "$BASE_RUN" 2000 "$VALID_EPISODES" "$t"
+    eval_row oracle "demos90@step1800" "$RUN" 2000 "$VALID_EPISODES" "$t"
+    eval_row oracle "demos30@step1800" "$BASE_RUN" 2000 "$VALID_EPISODES" "$t"
   done
 fi
 
 if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the carrying episodes close the hand
-  seeds=2000-$((2000 + VALID_EPISODES - 1))
-  for row in demos90:"$RUN" demos30:"$BASE_RUN"; do
-    [[ -f $OUT/grasp_${row%%:*}.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
-      --policy-run "${row#*:}" --tasks "$CARRYING" --seeds "$seeds" --goal-cache "$RUNS/goals" \
-      --json "$OUT/grasp_${row%%:*}.json"
-  done
+  grasp_once "$OUT/grasp_demos90.json" "$RUN"
+  grasp_once "$OUT/grasp_demos30.json" "$BASE_RUN"
 fi
 
 if [[ $STAGE == all || $STAGE == table ]]; then  # paired on the same episodes

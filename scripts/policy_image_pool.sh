@@ -32,7 +32,6 @@ EVAL_THREADS=${EVAL_THREADS:-1}         # torch threads per eval worker: episode
 VALID_EPISODES=${VALID_EPISODES:-5}     # per task and row, seeds 2000..
 RUN="$RUNS/policy_flow_spatial"
 BASE_RUN=${BASE_RUN:-$RUNS/policy_flow}  # the averaging run of scripts/closed_loop_study.sh
-CARRYING="BinPicking,PutFruitOnPlate,BussingTable,StackCup,StackBlock"
 
 if [[ $STAGE == all || $STAGE == train ]]; then
   faf-sim train-policy --cond flow --image-pool spatial_softmax --data "$DATA" --preset cpu \
@@ -42,24 +41,18 @@ fi
 mkdir -p "$OUT/episodes"
 source scripts/study_eval.sh
 TASKS=$BENCHMARK_TASKS
-one() {  # POLICY LABEL POLICY_RUN SEED_START EPISODES TASK [eval options]: into <LABEL>_<TASK>
-  eval_once "$OUT/episodes/$2_$6.json" "$@" --threads "$EVAL_THREADS"
-}
 
 if [[ $STAGE == all || $STAGE == eval ]]; then
   for t in $TASKS; do  # the decision: both poolings' last checkpoints on validation seeds
-    one oracle "spatial_softmax@step1800" "$RUN" 2000 "$VALID_EPISODES" "$t"
+    eval_row oracle "spatial_softmax@step1800" "$RUN" 2000 "$VALID_EPISODES" "$t"
   done
   for t in $TASKS; do
-    one oracle "avg@step1800" "$BASE_RUN" 2000 "$VALID_EPISODES" "$t"
+    eval_row oracle "avg@step1800" "$BASE_RUN" 2000 "$VALID_EPISODES" "$t"
   done
 fi
 
 if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the carrying episodes close the hand
-  seeds=2000-$((2000 + VALID_EPISODES - 1))
-  [[ -f $OUT/grasp_spatial_softmax.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
-    --policy-run "$RUN" --tasks "$CARRYING" --seeds "$seeds" --goal-cache "$RUNS/goals" \
-    --json "$OUT/grasp_spatial_softmax.json"
+  grasp_once "$OUT/grasp_spatial_softmax.json" "$RUN"
 fi
 
 if [[ $STAGE == all || $STAGE == table ]]; then  # paired on the same episodes

@@ -33,7 +33,6 @@ VALID_EPISODES=${VALID_EPISODES:-5}    # per task and step, seeds 2000..
 REPORT_EPISODES=${REPORT_EPISODES:-10} # seeds 1000.., as the 32 px run's report row
 RUN="$RUNS/policy_flow_${SIZE}px_$STEPS"
 BASE_EPISODES=${BASE_EPISODES:-results/closed_loop/training_length/episodes}  # the 32 px rows
-CARRYING="BinPicking,PutFruitOnPlate,BussingTable,StackCup,StackBlock"
 
 if [[ $STAGE == all || $STAGE == train ]]; then
   faf-sim train-policy --cond flow --image-size "$SIZE" --shift-px "$SHIFT" --data "$DATA" \
@@ -68,9 +67,7 @@ if [[ $STAGE == all || $STAGE == report ]]; then
 fi
 
 if [[ $STAGE == all || $STAGE == grasp ]]; then  # where its carrying episodes close the hand
-  [[ -f $OUT/grasp.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
-    --policy-run "$RUN" --tasks "$CARRYING" --seeds 2000-$((2000 + VALID_EPISODES - 1)) \
-    --goal-cache "$RUNS/goals" --json "$OUT/grasp.json"
+  grasp_once "$OUT/grasp.json" "$RUN"
 fi
 
 if [[ $STAGE == all || $STAGE == table ]]; then

@@ -44,26 +44,23 @@ fi
 mkdir -p "$OUT/episodes"
 source scripts/study_eval.sh
 TASKS=$BENCHMARK_TASKS
-one() {  # POLICY LABEL POLICY_RUN SEED_START EPISODES TASK [eval options]: into <LABEL>_<TASK>
-  eval_once "$OUT/episodes/$2_$6.json" "$@" ${EVAL_THREADS:+--threads "$EVAL_THREADS"}
-}
 
 if [[ $STAGE == all || $STAGE == eval ]]; then
   for t in $TASKS; do  # the curve, on validation seeds
     for step in ${SNAPSHOTS//,/ }; do
-      one oracle "valid@step$step" "$RUN/snapshots/$(basename "$RUN")_step$step" 2000 \
+      eval_row oracle "valid@step$step" "$RUN/snapshots/$(basename "$RUN")_step$step" 2000 \
         "$VALID_EPISODES" "$t"
     done
-    one oracle "valid@step$STEPS" "$RUN" 2000 "$VALID_EPISODES" "$t"
+    eval_row oracle "valid@step$STEPS" "$RUN" 2000 "$VALID_EPISODES" "$t"
   done
   for t in $TASKS; do  # the last checkpoint, on the report seeds
-    one oracle "oracle@step$STEPS" "$RUN" 1000 "$REPORT_EPISODES" "$t"
+    eval_row oracle "oracle@step$STEPS" "$RUN" 1000 "$REPORT_EPISODES" "$t"
   done
 fi
 
 if [[ $STAGE == all || $STAGE == eval_faf ]]; then
   for t in $TASKS; do
-    one faf "faf@step$STEPS" "$RUN" 1000 "$REPORT_EPISODES" "$t" --flow-run "$FLOW_RUN"
+    eval_row faf "faf@step$STEPS" "$RUN" 1000 "$REPORT_EPISODES" "$t" --flow-run "$FLOW_RUN"
   done
 fi
 

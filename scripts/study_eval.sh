@@ -1,5 +1,6 @@
-# Sourced by the closed-loop study scripts (policy_training_length.sh, policy_flow_encoder.sh):
-# the benchmark tasks, and one resumable `faf-sim eval` per JSON. Needs $WORKERS and $RUNS.
+# Sourced by the closed-loop study scripts (scripts/policy_*.sh): the benchmark tasks, one
+# resumable `faf-sim eval` per JSON, and the Oracle's grasps on the validation seeds. Needs
+# $WORKERS and $RUNS; eval_row and grasp_once need $OUT, grasp_once $VALID_EPISODES.
 
 BENCHMARK_TASKS=$(python -c "from faf_sim.registry import tasks; print(' '.join(tasks(benchmark_only=True)))")
 
@@ -12,4 +13,18 @@ eval_once() {
   [[ -f $json ]] || faf-sim eval --policy "$policy" --policy-run "$run" --label "$label" \
     --tasks "$task" --episodes "$episodes" --seed-start "$start" --workers "$WORKERS" \
     --goal-cache "$RUNS/goals" --json "$json" "$@"
+}
+
+# eval_row POLICY LABEL POLICY_RUN SEED_START EPISODES TASK [faf-sim eval options]: eval_once
+# into $OUT/episodes/<LABEL>_<TASK>.json, at $EVAL_THREADS torch threads per worker where set.
+eval_row() {
+  eval_once "$OUT/episodes/$2_$6.json" "$@" ${EVAL_THREADS:+--threads "$EVAL_THREADS"}
+}
+
+# grasp_once JSON POLICY_RUN: scripts/grasp_diagnosis.py's Oracle grasps in the carrying tasks
+# on the validation seeds 2000.. ($VALID_EPISODES per task) into JSON, unless it is there already.
+grasp_once() {
+  [[ -f $1 ]] || python scripts/grasp_diagnosis.py --policy oracle --policy-run "$2" \
+    --tasks "BinPicking,PutFruitOnPlate,BussingTable,StackCup,StackBlock" \
+    --seeds 2000-$((2000 + VALID_EPISODES - 1)) --goal-cache "$RUNS/goals" --json "$1"
 }
