@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import statistics
 import time
+import warnings
 from collections import deque
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -33,6 +34,7 @@ from .actions import EpisodeFrame, decode_actions, encode_pose, from_ee_frame, r
 from .config import PolicyConfig, is_policy_config, load_config
 from .dataset import resize_images, word_ids
 from .model import ChunkPolicy
+from .privileged import env_object_state
 
 # `faf-sim eval --policy` name -> the policy's conditioning and, for generated flows, the
 # flow-generation method whose run makes them
@@ -237,6 +239,12 @@ class LearnedPolicy:
             self.cfg = replace(self.cfg, execute=int(execute))
         self.device = device
         self.model, _ = load_policy(policy_run, device)
+        if self.cfg.privileged_object:
+            warnings.warn(
+                f"{policy_run} reads the carried object's position from the simulator "
+                "(train-policy --privileged-object): a diagnostic, not a method's row",
+                stacklevel=2,
+            )
         self.flow_model = None
         if self.flow_cfg is not None:
             self.flow_model, _ = load_flow_run(flow_run, device)
@@ -271,6 +279,7 @@ class EpisodeActor:
 
     def __init__(self, policy: LearnedPolicy, env, seed: int, obs: dict, info: dict):
         self.policy, self.cfg = policy, policy.cfg
+        self.env = env
         self.device = policy.device
         self.frame = EpisodeFrame.from_qpos(obs["qpos"])
         self.generator = torch.Generator().manual_seed(int(seed))
@@ -333,6 +342,8 @@ class EpisodeActor:
             for camera in self.cfg.model.cameras
         }
         state = robot_state(self.frame, obs["qpos"], obs["ee_pose"], obs["gripper"])
+        if self.cfg.privileged_object:  # the diagnostic's simulator reading (privileged.py)
+            state = np.concatenate([state, env_object_state(self.env, self.frame)])
         batch["state"] = torch.from_numpy(state.astype(np.float32))[None].to(self.device)
         batch["condition"] = self.condition_embedding
         return batch

@@ -10,7 +10,7 @@ from dataclasses import replace
 
 import torch
 
-from .actions import ACTION_DIM, STATE_DIM
+from .actions import ACTION_DIM
 from .config import preset
 from .model import ChunkPolicy
 
@@ -20,7 +20,7 @@ def random_batch(model: ChunkPolicy, generator: torch.Generator) -> dict:
     cfg = model.cfg
     size = cfg.model.image_size
     batch = {c: torch.rand(1, 3, size, size, generator=generator) for c in cfg.model.cameras}
-    batch["state"] = torch.randn(1, STATE_DIM, generator=generator)
+    batch["state"] = torch.randn(1, cfg.state_dim, generator=generator)
     batch["flow"] = torch.rand(1, cfg.horizon, cfg.num_points, 2, generator=generator) * 2 - 1
     batch["point_is_ee"] = torch.rand(1, cfg.num_points, generator=generator) < 0.1
     return batch

@@ -14,7 +14,8 @@ from pathlib import Path
 from faf_sim.robot import constants as C
 
 from ..common.train_config import TrainConfig, build_dataclass
-from .actions import ACTION_FRAMES
+from .actions import ACTION_FRAMES, STATE_DIM
+from .privileged import PRIVILEGED_DIM
 
 CONDITIONS = ("flow", "goal", "lang")
 FLOW_ENCODERS = ("flat", "points")  # PolicyModelConfig.flow_encoder (agents/policy/model.py)
@@ -87,6 +88,9 @@ class PolicyConfig:
     data_gaze: bool = True
     data_ik_feedback: str = "split"
     vocabulary: tuple[str, ...] = ()  # DP-Lang's words, fixed from the training instructions
+    # a diagnostic, never a method (agents/policy/privileged.py): s_t gets the carried object's
+    # position, read from the simulator. Runs from before this option have none.
+    privileged_object: bool = False
 
     def __post_init__(self):
         if self.cond not in CONDITIONS:
@@ -107,6 +111,11 @@ class PolicyConfig:
             )
         if self.ode_steps < 1:
             raise ValueError(f"ode_steps must be >= 1, got {self.ode_steps}")
+
+    @property
+    def state_dim(self) -> int:
+        """Size of the policy state s_t: the robot's, and the privileged object's if any."""
+        return STATE_DIM + (PRIVILEGED_DIM if self.privileged_object else 0)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

@@ -2,7 +2,8 @@
 
 A sample at control step t of a demo is (O_t, s_t, c, a_{t:t+C}):
 - O_t: the frames of the policy's cameras at t (`obs/<camera>_rgb`, resized to the model size);
-- s_t: the robot state (agents/policy/actions.robot_state) in the episode frame;
+- s_t: the robot state (agents/policy/actions.robot_state) in the episode frame (and, for
+  the privileged diagnostic only, the carried object's position: agents/policy/privileged.py);
 - c: the conditioning of the whole episode: the exact flow Ξ of the demo (the tracks at the H
   frames from 0 to the success step, as the flow models are trained on, normalized
   x = 2 uv / R - 1) with the EE labels of its points, or the goal frame G, or the
@@ -32,6 +33,7 @@ from ..common.data_record import make_record
 from ..flow.dataset import task_files, to_normalized
 from .actions import EpisodeFrame, encode_actions, robot_state, to_ee_frame
 from .config import PolicyConfig
+from .privileged import PRIVILEGED_DIM, DemoObjectReader, DemoReplayError, object_state
 
 MAX_WORDS = 12  # instruction length in words (the longest of the 13 tasks' has 8)
 PAD, UNKNOWN = 0, 1  # word ids below the vocabulary's
@@ -87,7 +89,7 @@ class PolicyDemos:
     """Every demo of a policy training set, frames at the model size (numpy)."""
 
     images: dict[str, np.ndarray]  # camera -> (F, 3, S, S) uint8, all demos' frames in a row
-    state: np.ndarray  # (F, STATE_DIM) float32
+    state: np.ndarray  # (F, cfg.state_dim) float32
     actions: np.ndarray  # (A, ACTION_DIM) float32, all demos' actions in a row
     frame_start: np.ndarray  # (D,) first frame of each demo in `images` / `state`
     action_start: np.ndarray  # (D,) first action of each demo
@@ -124,6 +126,7 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
     for task in tasks:
         with h5py.File(files[task], "r") as f:
             envs[task] = collection_env(f)
+            reader = DemoObjectReader(task, envs[task]) if cfg.privileged_object else None
             names = sorted(f["data"].keys(), key=lambda name: int(name.split("_")[-1]))
             if split is not None:
                 if split not in f.get("mask", {}):
@@ -149,6 +152,8 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
                 qpos = g["obs/qpos"][()]
                 frame = EpisodeFrame.from_qpos(qpos[0])
                 state = robot_state(frame, qpos, g["obs/ee_pose"][()], g["obs/gripper"][()])
+                if reader is not None:  # the diagnostic's object position (privileged.py)
+                    state = np.concatenate([state, demo_object_state(reader, g, frame)], -1)
                 cols["state"].append(state.astype(np.float32))
                 cols["actions"].append(encode_actions(frame, g["actions"][()]).astype(np.float32))
                 success = int(g.attrs["success_step"])
@@ -162,6 +167,8 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
                 task_of.append(task)
                 seed_of.append(int(g.attrs["seed"]))
                 num_actions.append(len(cols["actions"][-1]))
+            if reader is not None:
+                reader.close()
     if not task_of:
         raise DataError(f"{data_dir} has no demos for tasks {list(tasks)}")
     if len(sizes) > 1:
@@ -186,6 +193,18 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
         task=task_of,
         seed=np.array(seed_of, dtype=np.int64),
     )
+
+
+def demo_object_state(reader: DemoObjectReader, g: h5py.Group, frame: EpisodeFrame):
+    """(T + 1, PRIVILEGED_DIM): the privileged object state at each frame of demo `g`."""
+    states = g["states"][()]
+    try:
+        positions = reader.positions(int(g.attrs["seed"]), states)
+    except DemoReplayError as err:
+        raise DataError(str(err)) from None
+    if positions is None:
+        return np.zeros((len(states), PRIVILEGED_DIM))
+    return object_state(frame, positions)
 
 
 def demos_digest(demos: PolicyDemos) -> str:
@@ -241,7 +260,7 @@ def normalizer_actions(demos: PolicyDemos, cfg: PolicyConfig) -> np.ndarray:
 class PolicyDataset(torch.utils.data.Dataset):
     """Torch view of `PolicyDemos`: one dict sample per control step of every demo.
 
-    Keys: `<camera>` (3, S, S) float in [0, 1] for each policy camera, `state` (STATE_DIM,),
+    Keys: `<camera>` (3, S, S) float in [0, 1] for each policy camera, `state` (cfg.state_dim,),
     `actions` (C, ACTION_DIM) (raw: the model normalizes), and the conditioning: `flow`
     (H, N, 2) and `point_is_ee` (N,), `goal` (3, S, S), or `words` (MAX_WORDS,) int64.
     """

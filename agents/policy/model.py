@@ -9,7 +9,7 @@ velocity from r = 0 (noise) to r = 1 in `ode_steps` steps; the observation and c
 encoded once per call.
 
 Batches are dicts of tensors (agents/policy/dataset.PolicyDataset): `<camera> (B, 3, S, S)` in
-[0, 1], `state (B, STATE_DIM)`, `actions (B, C, ACTION_DIM)` in physical units (the model
+[0, 1], `state (B, cfg.state_dim)`, `actions (B, C, ACTION_DIM)` in physical units (the model
 normalizes them with the training set's statistics, kept in its state dict), and `flow
 (B, H, N, 2)` + `point_is_ee (B, N)` | `goal (B, 3, S, S)` | `words (B, MAX_WORDS)`.
 """
@@ -21,7 +21,7 @@ from torch import nn
 
 from ..common.dit import DiT, TimestepEmbedder
 from ..common.encoders import IMAGENET_MEAN, IMAGENET_STD, load_resnet_state_dict, resnet18_gn
-from .actions import ACTION_DIM, STATE_DIM
+from .actions import ACTION_DIM
 from .config import PolicyConfig
 from .dataset import MAX_WORDS, PAD
 
@@ -212,7 +212,7 @@ class ChunkPolicy(nn.Module):
                 for c in self.cameras
             }
         )
-        self.state_encoder = mlp(STATE_DIM, m.hidden, m.hidden)
+        self.state_encoder = mlp(cfg.state_dim, m.hidden, m.hidden)
         if cfg.cond == "flow":
             if m.flow_encoder == "points":
                 self.cond_encoder = PointFlowEncoder(cfg.horizon, m.flow_hidden, m.hidden)
@@ -231,7 +231,7 @@ class ChunkPolicy(nn.Module):
             ACTION_DIM, ACTION_DIM, m.hidden, m.depth, m.heads, m.mlp_ratio, cfg.chunk
         )
         self.action_norm = Normalizer(ACTION_DIM)
-        self.state_norm = Normalizer(STATE_DIM)
+        self.state_norm = Normalizer(cfg.state_dim)
         self.register_buffer("positions", torch.arange(cfg.chunk), persistent=False)
 
     def for_inference(self) -> ChunkPolicy:

@@ -117,6 +117,13 @@ def register(subparsers) -> None:
         help="side of the observation images the encoders see [px] (the preset's: cpu 64, "
         "paper 256); at most the data's image size",
     )
+    p.add_argument(
+        "--privileged-object",
+        action="store_true",
+        help="a diagnostic, not a method: the policy state also gets the carried object's "
+        "position, read from the simulator (in training from the demos' recorded states), to "
+        "tell a perception limit of the picks from an action one",
+    )
     add_training_arguments(p, "faf-sim eval takes each as a --policy-run")
     p.set_defaults(func=run)
 
@@ -139,6 +146,8 @@ def build_config(args: argparse.Namespace):
         cfg = replace(cfg, action_frame=args.action_frame)
     if args.image_pool:
         cfg = replace(cfg, model=replace(cfg.model, image_pool=args.image_pool))
+    if args.privileged_object:
+        cfg = replace(cfg, privileged_object=True)
     if args.resnet_weights:
         cfg = replace(cfg, model=replace(cfg.model, resnet_weights=str(args.resnet_weights)))
     if args.flow_encoder:
