@@ -1,7 +1,8 @@
 """Where does a pick fail? For the tasks that carry an object, per episode: the step of the
 first close command (gripper > 0.5), the grasp site's horizontal and vertical offset from the
-carried object's centre of mass then, and the object's highest lift above where reset left it.
-The object's pose is read for this diagnosis only; no policy sees it.
+carried object's centre of mass then, the same offsets of the position that close's action
+commands (the target), and the object's highest lift above where reset left it.
+The object's pose is read for this diagnosis only (a `--privileged-object` run sees its position).
 
 python scripts/grasp_diagnosis.py --policy oracle --policy-run runs/policy_flow_3600 \
     --tasks StackBlock,StackCup --seeds 2000-2004 --goal-cache runs/goals --json grasp.json
@@ -21,6 +22,7 @@ import numpy as np
 CARRYING = ("BinPicking", "PutFruitOnPlate", "BussingTable", "StackCup", "StackBlock")
 CLOSE_COMMAND = 0.5  # a gripper command above this closes the hand (0 open, 1 closed)
 C_GRIPPER = 7  # index of the gripper in an ee_pose action
+CLOSE_KEYS = ("close_step", "close_dxy_cm", "close_dz_cm", "target_dxy_cm", "target_dz_cm")
 
 
 def seed_range(text: str) -> list[int]:
@@ -59,10 +61,15 @@ def episode(source, env, seed: int) -> dict:
         action = actor.act(obs)
         if close is None and float(action[C_GRIPPER]) > CLOSE_COMMAND:
             offset = u.data.site_xpos[u.robot.grasp_site_id] - u.data.xipos[body]
+            # where the close's own action puts the grasp site: far from the object, the
+            # chunk aims wrong; near it while the hand is not, the hand lags and the close is early
+            target = np.asarray(action[:3], dtype=np.float64) - u.data.xipos[body]
             close = {
                 "close_step": steps,
                 "close_dxy_cm": 100 * float(np.hypot(*offset[:2])),
                 "close_dz_cm": 100 * float(offset[2]),
+                "target_dxy_cm": 100 * float(np.hypot(*target[:2])),
+                "target_dz_cm": 100 * float(target[2]),
             }
         obs, _, terminated, truncated, info = env.step(action)
         steps += 1
@@ -75,7 +82,7 @@ def episode(source, env, seed: int) -> dict:
         "steps": steps,
         "lift_cm": 100 * lift,
         "start_z_m": z0,
-        **(close or {"close_step": None, "close_dxy_cm": None, "close_dz_cm": None}),
+        **(close or dict.fromkeys(CLOSE_KEYS)),
     }
 
 

@@ -34,6 +34,8 @@ def column(report: dict) -> dict:
         "median horizontal offset of the grasp site from the object at the first close [cm]": (
             median([e["close_dxy_cm"] for e in closes])
         ),
+        "median horizontal offset of the commanded target from the object at the first close "
+        "[cm]": median([e["target_dxy_cm"] for e in closes if e.get("target_dxy_cm") is not None]),
         f"first close within {NEAR_CM:.0f} cm horizontally": str(
             sum(e["close_dxy_cm"] <= NEAR_CM for e in closes)
         ),

@@ -51,11 +51,13 @@ fi
 
 if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the carrying episodes close the hand
   grasp_once "$OUT/grasp_privileged.json" "$RUN"
+  [[ -f $OUT/grasp_expert.json ]] || python scripts/grasp_diagnosis.py --policy expert \
+    --seeds 2000-$((2000 + VALID_EPISODES - 1)) --json "$OUT/grasp_expert.json"
 fi
 
 if [[ $STAGE == all || $STAGE == table ]]; then  # paired on the same episodes
   faf-sim eval-table "$BASE_EPISODES"/avg@step1800_*.json \
     "$OUT"/episodes/privileged@step1800_*.json --json "$OUT/validation.json"
   python scripts/grasp_table.py "averaging run=results/closed_loop/grasp_demos/grasp_demos30.json" \
-    "privileged=$OUT/grasp_privileged.json" > "$OUT/grasps.md"
+    "privileged=$OUT/grasp_privileged.json" "expert=$OUT/grasp_expert.json" > "$OUT/grasps.md"
 fi
