@@ -19,6 +19,7 @@ from __future__ import annotations
 import hashlib
 import json
 import re
+from contextlib import ExitStack, closing
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -124,9 +125,11 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
     images: dict[str, list] = {camera: [] for camera in cfg.model.cameras}
     task_of, seed_of, num_actions, sizes, envs = [], [], [], set(), {}
     for task in tasks:
-        with h5py.File(files[task], "r") as f:
+        with h5py.File(files[task], "r") as f, ExitStack() as stack:
             envs[task] = collection_env(f)
-            reader = DemoObjectReader(task, envs[task]) if cfg.privileged_object else None
+            reader = None
+            if cfg.privileged_object:  # closed however the task's loading ends
+                reader = stack.enter_context(closing(DemoObjectReader(task, envs[task])))
             names = sorted(f["data"].keys(), key=lambda name: int(name.split("_")[-1]))
             if split is not None:
                 if split not in f.get("mask", {}):
@@ -167,8 +170,6 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
                 task_of.append(task)
                 seed_of.append(int(g.attrs["seed"]))
                 num_actions.append(len(cols["actions"][-1]))
-            if reader is not None:
-                reader.close()
     if not task_of:
         raise DataError(f"{data_dir} has no demos for tasks {list(tasks)}")
     if len(sizes) > 1:
