@@ -177,7 +177,9 @@ MISTAKES = [
     ("eval --policy expert --json {empty}", "--json {empty}: is a directory"),
     ("eval --policy expert --policy-run {policy_run} --json {new}.json", "takes no --policy-run"),
     ("eval --policy expert --ode-steps 2 --json {new}.json", "takes no --policy-run, --flow-"),
-    ("eval --policy expert --execute 2 --json {new}.json", "--ode-steps or --execute"),
+    ("eval --policy expert --execute 2 --json {new}.json", "--execute or --noise-scale"),
+    ("eval --policy expert --noise-scale 0 --json {new}.json", "--execute or --noise-scale"),
+    ("eval --policy oracle --noise-scale -1 --json {new}.json", "--noise-scale: -1 is not >= 0"),
     ("eval --policy oracle --execute 0 --json {new}.json", "argument --execute: 0 is not >="),
     (
         "eval --policy oracle --policy-run {policy_run} --execute 17 --json {new}.json",

@@ -420,6 +420,42 @@ def test_policy_prediction_is_seeded(policy_data):
     assert a.shape == (1, cfg.chunk, A.ACTION_DIM) and torch.equal(a, b) and not torch.equal(a, c)
 
 
+def test_noise_scale_zero_makes_the_chunk_deterministic_and_one_keeps_the_sampled_chunk(
+    policy_data,
+):
+    """`noise_scale` multiplies the ODE's starting noise: at 0 every seed gives the chunk
+    integrated from the noise's mean; at 1 the chunk is the sampled one, bit for bit."""
+    cfg = tiny("flow")
+    demos = load_policy_demos(policy_data, cfg)
+    cfg = resolve_config(cfg, demos)
+    model = ChunkPolicy(cfg).eval()
+    batch = {k: v[None] for k, v in PolicyDataset(demos, cfg)[5].items() if k != "actions"}
+
+    def predict(seed, scale):
+        return model.predict(
+            batch, generator=torch.Generator().manual_seed(seed), noise_scale=scale
+        )
+
+    assert torch.equal(predict(1, 0.0), predict(2, 0.0))
+    assert torch.equal(
+        predict(1, 1.0), model.predict(batch, generator=torch.Generator().manual_seed(1))
+    )
+    assert not torch.equal(predict(1, 0.5), predict(1, 1.0))
+    assert not torch.equal(predict(1, 0.0), predict(1, 1.0))
+    with pytest.raises(ValueError, match="noise_scale must be >= 0"):
+        replace(cfg, noise_scale=-0.1)
+
+
+def test_eval_noise_scale_reaches_the_actor(policy_data, tmp_path):
+    """`eval --noise-scale` (PolicyRequest.noise_scale) overrides the run's config, 1 without it."""
+    from faf_sim.eval.rollout import PolicyRequest, load_policy
+
+    run = tmp_path / "run"
+    train_policy(tiny("flow", steps=1), policy_data, run, progress=False)
+    assert load_policy(PolicyRequest("oracle", str(run))).cfg.noise_scale == 1.0
+    assert load_policy(PolicyRequest("oracle", str(run), noise_scale=0.0)).cfg.noise_scale == 0.0
+
+
 def test_prediction_with_the_modulations_computed_once_is_the_euler_ode_of_velocity(
     policy_data,
 ):
@@ -453,7 +489,7 @@ def test_the_actor_decodes_chunks_in_the_runs_action_frame(action_frame):
     identity = torch.tensor([0, 0, 0, 1, 0, 0, 0, 1, 0, 0.3]).repeat(1, 3, 1)
 
     class StubModel:
-        def predict(self, batch, steps=None, generator=None):
+        def predict(self, batch, steps=None, generator=None, noise_scale=None):
             return identity
 
     class StubActor(EpisodeActor):
@@ -626,3 +662,26 @@ def test_inference_in_channels_last_encodes_as_the_training_layout(cond):
             b = fast.image_encoders[camera](batch[camera])
             assert torch.allclose(a, b, atol=1e-5, rtol=1e-4) and a.abs().max() > 0.1
         assert torch.allclose(nchw.context(batch), fast.context(batch), atol=1e-5, rtol=1e-4)
+
+
+def test_chunk_at_close_scores_each_demos_close_and_scale_zero_has_no_spread(policy_data, tmp_path):
+    """scripts/chunk_at_close.py: one row per demo that closes, the close at the expert's first
+    close command, the draws' spread 0 at noise scale 0 and the same draws at every scale."""
+    from run_helpers import load_script
+
+    script = load_script("chunk_at_close")
+    run = tmp_path / "run"
+    train_policy(tiny("flow", steps=1), policy_data, run, progress=False)
+    out = tmp_path / "close.json"
+    argv = ["--policy-run", str(run), "--data", str(policy_data), "--tasks", "StackCup"]
+    assert script.main([*argv, "--samples", "3", "--threads", "1", "--json", str(out)]) == 0
+    report = json.loads(out.read_text())
+    demos = load_policy_demos(policy_data, replace(tiny("flow"), tasks=("StackCup",)))
+    assert report["demos"] == len(demos) == len(report["demos_scored"])
+    for row in report["demos_scored"]:
+        d = int(np.flatnonzero(demos.seed == row["seed"])[0])
+        start = int(demos.action_start[d])
+        grip = demos.actions[start : start + int(demos.num_actions[d]), script.GRIPPER]
+        assert grip[row["close_step"]] > 0.5 and not np.any(grip[: row["close_step"]] > 0.5)
+        assert row["scale_0"]["spread_cm"] == 0.0 and row["scale_1"]["spread_cm"] > 0.0
+    assert set(report["median"]) == {"scale_1", "scale_0.5", "scale_0"}

@@ -227,6 +227,7 @@ class LearnedPolicy:
         goal_cache=None,
         ode_steps: int | None = None,
         execute: int | None = None,
+        noise_scale: float | None = None,
     ):
         self.goal_cache = None if goal_cache is None else str(goal_cache)
         if threads:
@@ -237,6 +238,8 @@ class LearnedPolicy:
             self.cfg = replace(self.cfg, ode_steps=int(ode_steps))
         if execute is not None:  # receding horizon at inference (PolicyConfig checks it)
             self.cfg = replace(self.cfg, execute=int(execute))
+        if noise_scale is not None:  # the ODE's starting noise (PolicyConfig checks it)
+            self.cfg = replace(self.cfg, noise_scale=float(noise_scale))
         self.device = device
         self.model, _ = load_policy(policy_run, device)
         if self.cfg.privileged_object:
@@ -352,7 +355,10 @@ class EpisodeActor:
         """(chunk, 8) `ee_pose` actions (world) from the current observation."""
         start = time.perf_counter()
         chunk = self.policy.model.predict(
-            self.observation_batch(obs), steps=self.cfg.ode_steps, generator=self.generator
+            self.observation_batch(obs),
+            steps=self.cfg.ode_steps,
+            generator=self.generator,
+            noise_scale=self.cfg.noise_scale,
         )
         self.call_ms.append(1000.0 * (time.perf_counter() - start))
         actions = chunk[0].cpu().double().numpy()

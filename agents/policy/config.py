@@ -72,6 +72,10 @@ class PolicyConfig:
     chunk: int = 16  # actions predicted per call (1.6 s at 10 Hz)
     execute: int = 8  # of them executed before the next call (receding horizon)
     ode_steps: int = 10  # Euler steps of the action ODE from r = 0 to 1
+    # scale of the ODE's starting noise at inference: 1 samples the learned distribution of
+    # chunks; below 1 narrows it towards its mode (a lower sampling temperature); 0 starts
+    # every chunk at the noise's mean, so a call is deterministic given its inputs
+    noise_scale: float = 1.0
     # the frame of the predicted chunk (agents/policy/actions.py): "episode", the base's frame
     # at reset; "ee", relative to the grasp site's pose when the chunk is predicted. Runs from
     # before this option are "episode".
@@ -111,6 +115,8 @@ class PolicyConfig:
             )
         if self.ode_steps < 1:
             raise ValueError(f"ode_steps must be >= 1, got {self.ode_steps}")
+        if not self.noise_scale >= 0:  # NaN too
+            raise ValueError(f"noise_scale must be >= 0, got {self.noise_scale}")
 
     @property
     def state_dim(self) -> int:

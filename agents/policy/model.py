@@ -181,7 +181,6 @@ class PointFlowEncoder(nn.Module):
         return self.net(x)
 
 
-
 class WordEncoder(nn.Module):
     """`words (B, MAX_WORDS)` ids -> `(B, d)`: mean of learned word embeddings, then an MLP."""
 
@@ -227,9 +226,7 @@ class ChunkPolicy(nn.Module):
         else:
             self.cond_encoder = WordEncoder(len(cfg.vocabulary), m.lang_dim, m.hidden)
         self.time_embed = TimestepEmbedder(m.hidden)
-        self.trunk = DiT(
-            ACTION_DIM, ACTION_DIM, m.hidden, m.depth, m.heads, m.mlp_ratio, cfg.chunk
-        )
+        self.trunk = DiT(ACTION_DIM, ACTION_DIM, m.hidden, m.depth, m.heads, m.mlp_ratio, cfg.chunk)
         self.action_norm = Normalizer(ACTION_DIM)
         self.state_norm = Normalizer(cfg.state_dim)
         self.register_buffer("positions", torch.arange(cfg.chunk), persistent=False)
@@ -288,15 +285,22 @@ class ChunkPolicy(nn.Module):
 
     @torch.inference_mode()
     def predict(
-        self, batch: dict, steps: int | None = None, generator: torch.Generator | None = None
+        self,
+        batch: dict,
+        steps: int | None = None,
+        generator: torch.Generator | None = None,
+        noise_scale: float | None = None,
     ) -> torch.Tensor:
         """A chunk `(B, C, ACTION_DIM)` in physical units: Euler steps of the velocity from
-        noise (r = 0) to r = 1; `generator` seeds the noise."""
+        noise (r = 0) to r = 1; `generator` seeds the noise, `noise_scale` (default: the
+        config's) scales it (PolicyConfig.noise_scale)."""
         steps = steps or self.cfg.ode_steps
+        scale = self.cfg.noise_scale if noise_scale is None else float(noise_scale)
         context = self.context(batch)
         b = context.shape[0]
         shape = (b, self.cfg.chunk, ACTION_DIM)
-        a = torch.randn(shape, generator=generator, device=context.device)
+        # drawn at every scale, so that the generator's stream is the same whatever the scale
+        a = scale * torch.randn(shape, generator=generator, device=context.device)
         # the conditionings of all `steps` times are known now: their adaLN modulations are
         # computed in one product per block, not one per block and step (`velocity` per step
         # gives the same chunk to float rounding)

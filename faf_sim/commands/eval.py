@@ -12,6 +12,7 @@ from typing import Any
 
 from faf_sim.commands.errors import (
     UserError,
+    non_negative_float,
     output_dir,
     output_file,
     positive_int,
@@ -73,6 +74,14 @@ def register(subparsers) -> None:
         "the policy run's, 8 of 16 in its presets); at most the run's chunk",
     )
     p.add_argument(
+        "--noise-scale",
+        type=non_negative_float,
+        default=None,
+        help="learned policies: scale of the action ODE's starting noise (default: the policy "
+        "run's, 1, which samples the learned chunk distribution); 0 starts each chunk at the "
+        "noise's mean, a deterministic chunk near the distribution's mode",
+    )
+    p.add_argument(
         "--tasks", type=task_list, default="all", help='"all" (the 13 benchmark tasks) or Name,Name'
     )
     p.add_argument("--episodes", type=positive_int, default=20, help="episodes per task")
@@ -111,10 +120,11 @@ def policy_request(args: argparse.Namespace):
     from faf_sim.eval.rollout import LEARNED_POLICIES, PolicyRequest
 
     if args.policy not in LEARNED_POLICIES:
-        if args.policy_run or args.flow_run or args.ode_steps or args.execute:
+        inference = (args.ode_steps, args.execute, args.noise_scale)
+        if args.policy_run or args.flow_run or any(v is not None for v in inference):
             raise UserError(
-                f"--policy {args.policy} takes no --policy-run, --flow-run, --ode-steps or "
-                "--execute"
+                f"--policy {args.policy} takes no --policy-run, --flow-run, --ode-steps, "
+                "--execute or --noise-scale"
             )
         return PolicyRequest(args.policy), None
     if not args.policy_run:
@@ -144,6 +154,7 @@ def policy_request(args: argparse.Namespace):
         args.goal_cache,
         args.ode_steps,
         args.execute,
+        args.noise_scale,
     )
     runs = {"policy": run_summary(args.policy_run)}
     if args.flow_run:

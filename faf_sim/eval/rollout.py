@@ -82,6 +82,7 @@ class PolicyRequest:
     goal_cache: str | None = None  # directory of goals kept for other runs on the same seeds
     ode_steps: int | None = None  # Euler steps per action chunk (None: the policy run's config)
     execute: int | None = None  # actions of a chunk executed per call (None: the run's config)
+    noise_scale: float | None = None  # scale of the ODE's starting noise (None: the run's, 1)
 
 
 def _learned(request: PolicyRequest) -> PolicySource:
@@ -98,6 +99,7 @@ def _learned(request: PolicyRequest) -> PolicySource:
         goal_cache=request.goal_cache,
         ode_steps=request.ode_steps,
         execute=request.execute,
+        noise_scale=request.noise_scale,
     )
 
 
