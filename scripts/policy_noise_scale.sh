@@ -9,14 +9,17 @@
 # object. This scores the same run two ways. Offline (scripts/chunk_at_close.py), the chunk at
 # each demo's first close, on the training demos and on demos of the validation seeds: the
 # error of the mean of 16 draws (bias) against their spread. In the closed loop, the Oracle
-# on the validation seeds with the ODE's starting noise at scale 1 (the learned distribution)
-# and 0 (each chunk integrated from the noise's mean: `faf-sim eval --noise-scale 0`), paired
-# on the same episodes, with the grasps of the carrying episodes.
+# on the validation seeds with the ODE's starting noise at scale 1 (the learned distribution),
+# 0.5 and 0 (each chunk integrated from the noise's mean: `faf-sim eval --noise-scale 0`),
+# paired on the same episodes, with the grasps of the carrying episodes. (0.5 was added after
+# the offline scores, before any episode: at 0 no chunk commands the close where the expert
+# does, since the gripper's two modes average below the threshold; 0.5 keeps half of them.)
 #
-# The reading, fixed before scoring: the sampling breadth limits the picks if at scale 0 the
-# Oracle completes at least 5 of the 25 carrying validation episodes, or lifts the object in
-# at least 5 more of them than at scale 1. Scale 0 replaces 1 as the recommended inference
-# setting if it succeeds in at least 5 more of the 65 validation episodes than scale 1 does.
+# The reading, fixed before scoring: the sampling breadth limits the picks if at a scale below
+# 1 the Oracle completes at least 5 of the 25 carrying validation episodes, or lifts the object
+# in at least 5 more of them than at scale 1. A scale below 1 replaces 1 as the recommended
+# inference setting if it succeeds in at least 5 more of the 65 validation episodes than scale
+# 1 does (the larger gain if both do).
 #
 #   bash scripts/policy_noise_scale.sh              # all of it (~75 min on a 2-core machine)
 #   STAGE=eval bash scripts/policy_noise_scale.sh   # only the validation evaluations
@@ -34,7 +37,7 @@ THREADS=${THREADS:-2}
 WORKERS=${WORKERS:-2}
 EVAL_THREADS=${EVAL_THREADS:-1}         # torch threads per eval worker: episodes replay at one count
 VALID_EPISODES=${VALID_EPISODES:-5}     # per task and row, seeds 2000..
-SCALES=${SCALES:-"1 0"}
+SCALES=${SCALES:-"1 0.5 0"}
 RUN="$RUNS/policy_flow"
 CARRYING=BinPicking,PutFruitOnPlate,BussingTable,StackCup,StackBlock
 
