@@ -6,7 +6,8 @@ the expert's commanded position:
 
 - over `--samples` draws of the starting noise (noise scale 1, the learned distribution): the
   error of their mean (bias), their spread around it (RMS), the median error of one draw, and
-  how many draws command a close there (gripper > 0.5);
+  the share of draws that command a close there (gripper > 0.5; its mean over the demos in
+  the summary, the distances' medians);
 - at each `--noise-scales` value below 1, the same from the same draws scaled (0: one chunk).
 
 On the training demos this separates an underfit chunk (its mean misses the expert's grasp on
@@ -130,8 +131,12 @@ def main(argv=None) -> int:
     for key in rows[0]:
         if not key.startswith("scale_"):
             continue
+        # medians of the distances; the close fraction's mean (at scale 0 each demo's is 0 or 1)
         summary[key] = {
-            name: statistics.median(r[key][name] for r in rows) for name in rows[0][key]
+            name: (statistics.fmean if name == "close_fraction" else statistics.median)(
+                [r[key][name] for r in rows]
+            )
+            for name in rows[0][key]
         }
         summary[key]["within_2cm_dxy"] = sum(r[key]["draw_dxy_cm"] <= 2.0 for r in rows)
     per_task = {

@@ -12,8 +12,8 @@
 # on the validation seeds with the ODE's starting noise at scale 1 (the learned distribution),
 # 0.5 and 0 (each chunk integrated from the noise's mean: `faf-sim eval --noise-scale 0`),
 # paired on the same episodes, with the grasps of the carrying episodes. (0.5 was added after
-# the offline scores, before any episode: at 0 no chunk commands the close where the expert
-# does, since the gripper's two modes average below the threshold; 0.5 keeps half of them.)
+# the offline scores, before any episode: at 0 the chunk of only a third of the demos commands
+# the close where the expert does, the gripper's two modes averaging below the threshold.)
 #
 # The reading, fixed before scoring: the sampling breadth limits the picks if at a scale below
 # 1 the Oracle completes at least 5 of the 25 carrying validation episodes, or lifts the object
