@@ -38,6 +38,8 @@ MISTAKES = [
     ("collect --episodes -3 --out {new}", "argument --episodes: -3 is not >= 1"),
     ("collect --episodes x --out {new}", "'x' is not an integer"),
     ("collect --workers 0 --out {new}", "argument --workers: 0 is not >= 1"),
+    ("collect --action-noise -0.01 --out {new}", "argument --action-noise: -0.01 is not >= 0"),
+    ("collect --action-noise-tau 0 --out {new}", "argument --action-noise-tau: 0 is not > 0"),
     ("collect --shard 3/2 --out {new}", "shard '3/2' needs n >= 1 and 0 <= i < n"),
     ("collect --shard x --out {new}", "shard 'x' is not of the form i/n"),
     ("collect --shard 3/4 --episodes 2 --out {new}", "--shard 3/4 of --episodes 2 keeps no demos"),

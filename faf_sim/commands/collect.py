@@ -9,8 +9,10 @@ from pathlib import Path
 
 from faf_sim.commands.errors import (
     UserError,
+    non_negative_float,
     non_negative_int,
     output_dir,
+    positive_float,
     positive_int,
     require_demo_file,
     shard,
@@ -78,6 +80,22 @@ def register(subparsers) -> None:
     p.add_argument(
         "--post-success-steps", type=non_negative_int, default=0, help="steps kept after success"
     )
+    p.add_argument(
+        "--action-noise",
+        type=non_negative_float,
+        default=0.0,
+        metavar="M",
+        help="DART demos: noise of std M [m] per axis on the position of each action the "
+        "expert executes, drifting over --action-noise-tau; the planned actions are recorded "
+        "(default 0: the plan is executed)",
+    )
+    p.add_argument(
+        "--action-noise-tau",
+        type=positive_float,
+        default=0.5,
+        metavar="S",
+        help="correlation time of --action-noise [s]",
+    )
     p.add_argument("--compression", default="gzip", choices=("gzip", "lzf", "none"))
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -112,6 +130,8 @@ def run(args) -> int:
             cameras=args.cameras,
             track=TrackConfig(grid_size=args.grid_size),
             post_success_steps=args.post_success_steps,
+            action_noise_m=args.action_noise,
+            action_noise_tau_s=args.action_noise_tau,
         ),
         compression=args.compression,
         gaze=not args.no_gaze,

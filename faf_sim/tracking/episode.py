@@ -34,6 +34,13 @@ class RecordConfig:
     post_success_steps: control steps recorded after the first success step.
     hold_steps: control steps the last action is held once the expert is done, waiting for
         success (e.g. an object settling); the episode fails if none comes.
+    action_noise_m, action_noise_tau_s: DART-style demos (Laskey et al. 2017): while the
+        expert acts, the position of each action it executes is its planned one plus a
+        Gaussian noise of std `action_noise_m` [m] per axis, correlated over `action_noise_tau_s`
+        (a first-order autoregression: a drift, not a jitter that the arm's dynamics would
+        filter out), seeded by the episode's seed. The recorded `actions` stay the planned
+        ones, so the demos show the hand off the plan with the action that takes it back: the
+        states a policy's own drift leads to, labelled. 0 (the default) executes the plan.
     """
 
     image_size: int = 128
@@ -44,6 +51,8 @@ class RecordConfig:
     track: TrackConfig = field(default_factory=TrackConfig)
     post_success_steps: int = 0
     hold_steps: int = 60  # 6 s: a released towel or object may take that long to settle
+    action_noise_m: float = 0.0
+    action_noise_tau_s: float = 0.5
 
     def __post_init__(self):
         if not self.cameras or self.cameras[0] != C.FIXED_CAMERA:
@@ -51,6 +60,11 @@ class RecordConfig:
         for camera in self.cameras:
             if camera not in C.CAMERAS:
                 raise ValueError(f"camera {camera!r} not in {C.CAMERAS}")
+        if not (self.action_noise_m >= 0 and self.action_noise_tau_s > 0):  # NaN too
+            raise ValueError(
+                f"action_noise_m must be >= 0 and action_noise_tau_s > 0, got "
+                f"{self.action_noise_m} and {self.action_noise_tau_s}"
+            )
 
 
 @dataclass
@@ -171,6 +185,28 @@ def views_of(env, image_px: int) -> CameraViews:
     return per_env[image_px]
 
 
+class ActionNoise:
+    """RecordConfig's DART noise on the position of the expert's executed actions: n_t = rho
+    n_(t-1) + sqrt(1 - rho^2) sigma eps_t, rho = exp(-dt / tau), so each axis is N(0, sigma^2)
+    at every step and drifts over ~tau. Its own generator, seeded by the episode's seed, so
+    the expert's draws and the env's are the same as without it."""
+
+    def __init__(self, config: RecordConfig, dt: float, seed: int):
+        self.sigma = float(config.action_noise_m)
+        self.rho = float(np.exp(-dt / config.action_noise_tau_s))
+        self.rng = np.random.default_rng([int(seed), 0xDA27])
+        self.value = self.sigma * self.rng.standard_normal(3)
+
+    def apply(self, action: np.ndarray) -> np.ndarray:
+        """`action` ([x, y, z, quat, gripper]) with the noise added to its position; the
+        noise then takes its next step."""
+        out = np.array(action, dtype=np.float32, copy=True)
+        out[:3] += self.value.astype(np.float32)
+        step = self.rng.standard_normal(3)
+        self.value = self.rho * self.value + np.sqrt(1 - self.rho**2) * self.sigma * step
+        return out
+
+
 def record_expert_episode(
     env,
     seed: int,
@@ -195,17 +231,20 @@ def record_expert_episode(
     if info.get("success"):
         return Episode(seed, False, -1, 0, instruction, {}, "already successful at reset")
     expert = make_expert(env, seed)
+    noise = ActionNoise(config, env.control_dt, seed) if config.action_noise_m > 0 else None
     recorder.start()
     success_step, held, action = -1, 0, None
     for t in range(1, max_steps + 1):
+        executed = action
         if expert.done:
             held += 1
             if held > config.hold_steps or action is None:
                 break
         else:
             action = np.asarray(expert.act(obs), dtype=np.float32)
-        obs, _, _, _, info = env.step(action)
-        recorder.step(action)
+            executed = action if noise is None else noise.apply(action)
+        obs, _, _, _, info = env.step(executed)
+        recorder.step(action)  # the planned action (DART: not the noisy one executed)
         if success_step < 0 and info.get("success"):
             success_step = t
         if success_step >= 0 and t - success_step >= config.post_success_steps:
