@@ -38,8 +38,10 @@ RUN="$RUNS/policy_flow_dart"
 BASE=${BASE:-results/closed_loop/noise_scale}  # the plain run's rows and grasps, same seeds
 
 if [[ $STAGE == all || $STAGE == collect ]]; then
+  # status 1: a task is short of its 30 demos (the stacking experts under noise): train on
+  # what was collected; any other failure stops the script
   faf-sim collect --tasks all --episodes 30 --out "$DATA_DART" --workers "$WORKERS" \
-    --action-noise "$NOISE" --quiet
+    --action-noise "$NOISE" --quiet || [[ $? == 1 ]]
 fi
 
 if [[ $STAGE == all || $STAGE == train ]]; then
