@@ -29,9 +29,8 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from grasp_diagnosis import CARRYING, CLOSE_COMMAND  # scripts/, beside this file
 
-CARRYING = ("BinPicking", "PutFruitOnPlate", "BussingTable", "StackCup", "StackBlock")
-CLOSE_COMMAND = 0.5  # a gripper command above this closes the hand (0 open, 1 closed)
 GRIPPER = 9  # index of the gripper in the policy's 10-vector action (agents/policy/actions.py)
 
 
@@ -102,11 +101,9 @@ def main(argv=None) -> int:
         p.error(f"--lead {args.lead} must be in 0..{cfg.chunk - 1} (the run's chunk)")
     tasks = tuple(t for t in args.tasks.split(",") if t)
     scales = tuple(float(s) for s in args.noise_scales.split(",") if s)
-    demos = load_policy_demos(args.data, replace(cfg, tasks=tasks))
-    dataset = PolicyDataset(demos, replace(cfg, tasks=tasks))
-    first = {}  # demo -> index of its first sample in the dataset
-    for i, (d, _) in enumerate(dataset.index):
-        first.setdefault(int(d), i)
+    cfg = replace(cfg, tasks=tasks)
+    demos = load_policy_demos(args.data, cfg)
+    dataset = PolicyDataset(demos, cfg)  # sample action_start[d] + t is step t of demo d
     rows = []
     for d in range(len(demos)):
         start = int(demos.action_start[d])
@@ -115,7 +112,7 @@ def main(argv=None) -> int:
         if close is None:
             continue
         t = max(0, close - args.lead)
-        sample = dataset[first[d] + t]
+        sample = dataset[start + t]
         scores = score_demo(
             model, sample, close - t, actions[close, :3].astype(np.float64), args.samples,
             scales, seed=int(demos.seed[d]),

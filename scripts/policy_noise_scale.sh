@@ -39,23 +39,22 @@ EVAL_THREADS=${EVAL_THREADS:-1}         # torch threads per eval worker: episode
 VALID_EPISODES=${VALID_EPISODES:-5}     # per task and row, seeds 2000..
 SCALES=${SCALES:-"1 0.5 0"}
 RUN="$RUNS/policy_flow"
-CARRYING=BinPicking,PutFruitOnPlate,BussingTable,StackCup,StackBlock
+source scripts/study_eval.sh
+TASKS=$BENCHMARK_TASKS
 
 if [[ $STAGE == all || $STAGE == train ]]; then  # the preset's flow policy
   faf-sim train-policy --cond flow --data "$DATA" --preset cpu --out "$RUN" \
     --threads "$THREADS" --no-progress
-  [[ -d $DATA_VAL ]] || faf-sim collect --tasks "$CARRYING" --episodes "$VALID_EPISODES" \
+  [[ -d $DATA_VAL ]] || faf-sim collect --tasks "$CARRYING_TASKS" --episodes "$VALID_EPISODES" \
     --seed-start 2000 --out "$DATA_VAL" --workers "$WORKERS"
 fi
 
 mkdir -p "$OUT/episodes"
-source scripts/study_eval.sh
-TASKS=$BENCHMARK_TASKS
 
 if [[ $STAGE == all || $STAGE == offline ]]; then  # the chunk at each demo's close, no env
   for split in train:"$DATA" valid:"$DATA_VAL"; do
     [[ -f $OUT/chunk_${split%%:*}.json ]] || python scripts/chunk_at_close.py \
-      --policy-run "$RUN" --data "${split#*:}" --tasks "$CARRYING" --threads "$THREADS" \
+      --policy-run "$RUN" --data "${split#*:}" --tasks "$CARRYING_TASKS" --threads "$THREADS" \
       --json "$OUT/chunk_${split%%:*}.json"
   done
 fi
@@ -71,9 +70,7 @@ fi
 
 if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the carrying episodes close the hand
   for scale in $SCALES; do
-    [[ -f $OUT/grasp_scale$scale.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
-      --policy-run "$RUN" --tasks "$CARRYING" --seeds 2000-$((2000 + VALID_EPISODES - 1)) \
-      --goal-cache "$RUNS/goals" --noise-scale "$scale" --json "$OUT/grasp_scale$scale.json"
+    grasp_once "$OUT/grasp_scale$scale.json" "$RUN" --noise-scale "$scale"
   done
 fi
 

@@ -3,6 +3,7 @@
 # $WORKERS and $RUNS; eval_row and grasp_once need $OUT, grasp_once $VALID_EPISODES.
 
 BENCHMARK_TASKS=$(python -c "from faf_sim.registry import tasks; print(' '.join(tasks(benchmark_only=True)))")
+CARRYING_TASKS=BinPicking,PutFruitOnPlate,BussingTable,StackCup,StackBlock  # grasp_diagnosis.py's
 
 # eval_once JSON POLICY LABEL POLICY_RUN SEED_START EPISODES TASK [faf-sim eval options]:
 # the episodes of one row and task into JSON, unless it is there already (a stopped study
@@ -21,10 +22,13 @@ eval_row() {
   eval_once "$OUT/episodes/$2_$6.json" "$@" ${EVAL_THREADS:+--threads "$EVAL_THREADS"}
 }
 
-# grasp_once JSON POLICY_RUN: scripts/grasp_diagnosis.py's Oracle grasps in the carrying tasks
-# on the validation seeds 2000.. ($VALID_EPISODES per task) into JSON, unless it is there already.
+# grasp_once JSON POLICY_RUN [grasp_diagnosis.py options]: scripts/grasp_diagnosis.py's Oracle
+# grasps in the carrying tasks on the validation seeds 2000.. ($VALID_EPISODES per task) into
+# JSON, unless it is there already.
 grasp_once() {
-  [[ -f $1 ]] || python scripts/grasp_diagnosis.py --policy oracle --policy-run "$2" \
-    --tasks "BinPicking,PutFruitOnPlate,BussingTable,StackCup,StackBlock" \
-    --seeds 2000-$((2000 + VALID_EPISODES - 1)) --goal-cache "$RUNS/goals" --json "$1"
+  local json=$1 run=$2
+  shift 2
+  [[ -f $json ]] || python scripts/grasp_diagnosis.py --policy oracle --policy-run "$run" \
+    --tasks "$CARRYING_TASKS" --seeds 2000-$((2000 + VALID_EPISODES - 1)) \
+    --goal-cache "$RUNS/goals" --json "$json" "$@"
 }

@@ -6,6 +6,7 @@ import importlib.util
 import json
 import os
 import shutil
+import sys
 from pathlib import Path
 
 
@@ -20,8 +21,11 @@ def copy_run_with(run: Path, out: Path, section: str, **changes) -> Path:
 
 
 def load_script(name: str):
-    """The module of `scripts/<name>.py` (the scripts are not a package)."""
+    """The module of `scripts/<name>.py` (the scripts are not a package). scripts/ goes on
+    sys.path, as for `python scripts/<name>.py`, so that a script imports its siblings."""
     path = Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py"
+    if str(path.parent) not in sys.path:
+        sys.path.insert(0, str(path.parent))
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
