@@ -112,70 +112,59 @@ class PolicyDemos:
         return int(self.num_actions.sum())
 
 
-def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> PolicyDemos:
+def load_policy_demos(
+    data_dir, cfg: PolicyConfig, split: str | None = None, extra_dirs=()
+) -> PolicyDemos:
     """Every demo of `cfg.tasks` (all task files when empty) under `data_dir`; `split`: a
-    `mask/` split (train, valid, test) or None for every demo."""
+    `mask/` split (train, valid, test) or None for every demo. `extra_dirs`: more demo
+    directories (e.g. recovery demos, faf_sim/data/recovery.py) whose every demo of those tasks
+    joins the set, whatever `split`."""
     files = task_files(data_dir)
     tasks = cfg.tasks or tuple(files)
     missing = [t for t in tasks if t not in files]
     if missing:
         raise DataError(f"{data_dir} has no demo file for {missing}")
+    extras = [task_files(d) for d in extra_dirs]
     size = cfg.model.image_size
     cols: dict[str, list] = {k: [] for k in ("state", "actions", "flow", "ee", "goal", "text")}
     images: dict[str, list] = {camera: [] for camera in cfg.model.cameras}
     task_of, seed_of, num_actions, sizes, envs = [], [], [], set(), {}
     for task in tasks:
-        with h5py.File(files[task], "r") as f, ExitStack() as stack:
-            envs[task] = collection_env(f)
-            reader = None
-            if cfg.privileged_object:  # closed however the task's loading ends
-                reader = stack.enter_context(closing(DemoObjectReader(task, envs[task])))
-            names = sorted(f["data"].keys(), key=lambda name: int(name.split("_")[-1]))
-            if split is not None:
-                if split not in f.get("mask", {}):
-                    raise DataError(f"{files[task]} has no split {split!r} (mask/)")
-                names = [n.decode() if isinstance(n, bytes) else str(n) for n in f["mask"][split]]
-            for name in names:
-                g = f["data"][name]
-                for camera in cfg.model.cameras:
-                    key = f"obs/{camera}_rgb"
-                    if key not in g:
-                        raise DataError(
-                            f"{files[task]} has no {key}: collect the policy's data with "
-                            f"--cameras head_fixed,{','.join(cfg.model.cameras)}"
-                        )
-                    side = g[key].shape[1]
-                    if side < size:  # refused before any image is resized, not upsampled
-                        raise DataError(
-                            f"{files[task]}: its images are {side} px, smaller than the policy's "
-                            f"{size} px observations: collect with --image-size {size} or more, "
-                            f"or train with --image-size {side}"
-                        )
-                    images[camera].append(resize_images(g[key][()], size))
-                qpos = g["obs/qpos"][()]
-                frame = EpisodeFrame.from_qpos(qpos[0])
-                state = robot_state(frame, qpos, g["obs/ee_pose"][()], g["obs/gripper"][()])
-                if reader is not None:  # the diagnostic's object position (privileged.py)
-                    state = np.concatenate([state, demo_object_state(reader, g, frame)], -1)
-                cols["state"].append(state.astype(np.float32))
-                cols["actions"].append(encode_actions(frame, g["actions"][()]).astype(np.float32))
-                success = int(g.attrs["success_step"])
-                R = float(g["obs/head_fixed_rgb"].shape[1])
-                sizes.add(int(R))
-                tracks = g["flow/tracks"][frame_indices(0, success, cfg.horizon)]
-                cols["flow"].append(to_normalized(tracks.astype(np.float32), R))
-                cols["ee"].append(g["flow/point_is_ee"][()].astype(bool))
-                cols["goal"].append(resize_images(g["goal_rgb"][()][None], size)[0])
-                cols["text"].append(str(g.attrs["instruction"]))
-                task_of.append(task)
-                seed_of.append(int(g.attrs["seed"]))
-                num_actions.append(len(cols["actions"][-1]))
+        paths = [(files[task], split)] + [(e[task], None) for e in extras if task in e]
+        for path, file_split in paths:
+            with h5py.File(path, "r") as f, ExitStack() as stack:
+                envs[str(path)] = collection_env(f)
+                reader = None
+                if cfg.privileged_object:  # closed however the file's loading ends
+                    reader = stack.enter_context(closing(DemoObjectReader(task, envs[str(path)])))
+                for g in _demo_groups(f, path, file_split):
+                    _check_cameras(g, path, cfg)
+                    for camera in cfg.model.cameras:
+                        images[camera].append(resize_images(g[f"obs/{camera}_rgb"][()], size))
+                    cond = _conditioning(g, cfg.horizon)
+                    qpos = g["obs/qpos"][()]
+                    frame = EpisodeFrame.from_qpos(cond["episode_qpos"])
+                    state = robot_state(frame, qpos, g["obs/ee_pose"][()], g["obs/gripper"][()])
+                    if reader is not None:  # the diagnostic's object position (privileged.py)
+                        state = np.concatenate([state, demo_object_state(reader, g, frame)], -1)
+                    cols["state"].append(state.astype(np.float32))
+                    actions = encode_actions(frame, g["actions"][()]).astype(np.float32)
+                    cols["actions"].append(actions)
+                    R = float(g["obs/head_fixed_rgb"].shape[1])
+                    sizes.add(int(R))
+                    cols["flow"].append(to_normalized(cond["flow_px"].astype(np.float32), R))
+                    cols["ee"].append(cond["point_is_ee"])
+                    cols["goal"].append(resize_images(cond["goal_rgb"][None], size)[0])
+                    cols["text"].append(str(g.attrs["instruction"]))
+                    task_of.append(task)
+                    seed_of.append(int(g.attrs["seed"]))
+                    num_actions.append(len(actions))
     if not task_of:
         raise DataError(f"{data_dir} has no demos for tasks {list(tasks)}")
     if len(sizes) > 1:
         raise DataError(f"{data_dir} mixes image sizes {sorted(sizes)}: collect one size")
     if len({json.dumps(e, sort_keys=True) for e in envs.values()}) > 1:
-        raise DataError(f"{data_dir} mixes env settings across tasks: {envs}")
+        raise DataError(f"{data_dir} mixes env settings across files: {envs}")
     frames = np.array([len(s) for s in cols["state"]])
     counts = np.array(num_actions)
     return PolicyDemos(
@@ -194,6 +183,56 @@ def load_policy_demos(data_dir, cfg: PolicyConfig, split: str | None = None) -> 
         task=task_of,
         seed=np.array(seed_of, dtype=np.int64),
     )
+
+
+def _demo_groups(f: h5py.File, path, split: str | None) -> list[h5py.Group]:
+    """The demo groups of one file in seed order, or those of its `mask/<split>`."""
+    names = sorted(f["data"].keys(), key=lambda name: int(name.split("_")[-1]))
+    if split is not None:
+        if split not in f.get("mask", {}):
+            raise DataError(f"{path} has no split {split!r} (mask/)")
+        names = [n.decode() if isinstance(n, bytes) else str(n) for n in f["mask"][split]]
+    return [f["data"][name] for name in names]
+
+
+def _check_cameras(g: h5py.Group, path, cfg: PolicyConfig) -> None:
+    """DataError for a demo without a policy camera or with images smaller than the policy's."""
+    size = cfg.model.image_size
+    for camera in cfg.model.cameras:
+        key = f"obs/{camera}_rgb"
+        if key not in g:
+            raise DataError(
+                f"{path} has no {key}: collect the policy's data with "
+                f"--cameras head_fixed,{','.join(cfg.model.cameras)}"
+            )
+        side = g[key].shape[1]
+        if side < size:  # refused before any image is resized, not upsampled
+            raise DataError(
+                f"{path}: its images are {side} px, smaller than the policy's "
+                f"{size} px observations: collect with --image-size {size} or more, "
+                f"or train with --image-size {side}"
+            )
+
+
+def _conditioning(g: h5py.Group, horizon: int) -> dict[str, np.ndarray]:
+    """The conditioning of a demo's samples and the robot qpos at its episode's reset: a demo's
+    own flow (its tracks at `horizon` frames from 0 to success), EE labels, G and frame 0; a
+    recovery demo's `cond/` group instead, those of the episode whose state it starts from."""
+    if "cond" in g:
+        c = g["cond"]
+        return {
+            "flow_px": c["flow"][()],
+            "point_is_ee": c["point_is_ee"][()].astype(bool),
+            "goal_rgb": c["goal_rgb"][()],
+            "episode_qpos": c["episode_qpos"][()],
+        }
+    success = int(g.attrs["success_step"])
+    return {
+        "flow_px": g["flow/tracks"][frame_indices(0, success, horizon)],
+        "point_is_ee": g["flow/point_is_ee"][()].astype(bool),
+        "goal_rgb": g["goal_rgb"][()],
+        "episode_qpos": g["obs/qpos"][0],
+    }
 
 
 def demo_object_state(reader: DemoObjectReader, g: h5py.Group, frame: EpisodeFrame):
@@ -221,9 +260,12 @@ def demos_digest(demos: PolicyDemos) -> str:
     return h.hexdigest()
 
 
-def data_record(data_dir: str | Path, demos: PolicyDemos) -> dict:
-    """The training-data record of a policy run (agents/common/data_record.py)."""
+def data_record(data_dir: str | Path, demos: PolicyDemos, extra_dirs=()) -> dict:
+    """The training-data record of a policy run (agents/common/data_record.py), naming the
+    extra demo directories where there are any."""
     record = make_record(data_dir, demos.task, demos.seed.tolist(), demos_digest(demos))
+    if extra_dirs:
+        record["extra_data_dirs"] = [str(Path(d).resolve()) for d in extra_dirs]
     return {**record, "steps": demos.num_samples}
 
 

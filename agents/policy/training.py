@@ -50,18 +50,22 @@ def build_policy(cfg: PolicyConfig, demos) -> ChunkPolicy:
     return model
 
 
-def prepare(cfg: PolicyConfig, data_dir: str | Path, split: str | None = None):
-    """(the resolved config, the demos, the training-data record) of a run on `data_dir`: what
-    training needs before it starts. Task files of different MuJoCo versions are refused;
-    DataError for demo files that cannot train this policy."""
-    files = task_files(data_dir)
-    used = [files[t] for t in cfg.tasks if t in files] if cfg.tasks else list(files.values())
+def prepare(cfg: PolicyConfig, data_dir: str | Path, split: str | None = None, extra_dirs=()):
+    """(the resolved config, the demos, the training-data record) of a run on `data_dir` (and
+    every demo of `extra_dirs`, load_policy_demos): what training needs before it starts. Task
+    files of different MuJoCo versions are refused; DataError for demo files that cannot train
+    this policy."""
+    used = []
+    for directory in [data_dir, *extra_dirs]:
+        files = task_files(directory)
+        used += [files[t] for t in cfg.tasks if t in files] if cfg.tasks else list(files.values())
     try:
         mujoco = check_one_mujoco(file_mujoco_versions(used), "train on")
     except ValueError as err:
         raise DataError(str(err)) from None
-    demos = load_policy_demos(data_dir, cfg, split)
-    return resolve_config(cfg, demos), demos, with_versions(data_record(data_dir, demos), mujoco)
+    demos = load_policy_demos(data_dir, cfg, split, extra_dirs)
+    record = data_record(data_dir, demos, extra_dirs)
+    return resolve_config(cfg, demos), demos, with_versions(record, mujoco)
 
 
 def train_policy(
@@ -74,12 +78,14 @@ def train_policy(
     snapshot_steps=(),
     split: str | None = None,
     prepared: tuple | None = None,
+    extra_dirs=(),
 ) -> dict:
     """Train (or resume) the policy run in `out_dir` on the demos of `data_dir` (`split`: a
     `mask/` split, None = every demo); returns `{"step", "loss"}` (agents/common/train.train).
-    `prepared`: what `prepare(cfg, data_dir, split)` returned, if the caller has it already
-    (the data is then not read again)."""
-    cfg, demos, record = prepared or prepare(cfg, data_dir, split)
+    `extra_dirs`: demo directories whose every demo joins (prepare). `prepared`: what
+    `prepare(cfg, data_dir, split, extra_dirs)` returned, if the caller has it already (the
+    data is then not read again)."""
+    cfg, demos, record = prepared or prepare(cfg, data_dir, split, extra_dirs)
     return train(
         cfg,
         PolicyDataset(demos, cfg),

@@ -66,6 +66,15 @@ def register(subparsers) -> None:
     )
     p.add_argument("--cond", choices=("flow", "goal", "lang"), default="flow")
     p.add_argument("--data", required=True, help="directory of <Task>.hdf5 demo files")
+    p.add_argument(
+        "--extra-data",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="another directory of <Task>.hdf5 demo files whose every demo of the trained tasks "
+        "joins --data's, whatever --split (e.g. recovery demos, scripts/collect_recovery.py); "
+        "repeatable",
+    )
     p.add_argument("--preset", choices=("cpu", "paper", "tiny"), default="cpu", help="tiny: tests")
     p.add_argument("--out", required=True, help="run directory (config, checkpoint, loss.csv)")
     p.add_argument(
@@ -166,6 +175,8 @@ def check_inputs(args: argparse.Namespace, cfg) -> None:
     missing = [task for task in cfg.tasks if task not in files]
     if missing:
         raise UserError(f"--data {args.data}: has no demo file for --tasks {', '.join(missing)}")
+    for extra in args.extra_data:
+        require_demo_dir(extra, "--extra-data", need_mask=False)
     if args.device:
         check_device(args.device)
 
@@ -183,7 +194,7 @@ def run(args: argparse.Namespace) -> int:
     cfg = build_config(args)
     check_inputs(args, cfg)
     try:
-        prepared = prepare(cfg, args.data, args.split)
+        prepared = prepare(cfg, args.data, args.split, args.extra_data)
     except DataError as err:
         raise UserError(f"--data {args.data}: {err}") from None
     check_out_dir(Path(args.out), prepared[0], from_dict, kind="policy")
@@ -197,6 +208,7 @@ def run(args: argparse.Namespace) -> int:
         snapshot_steps=args.snapshot_steps,
         split=args.split,
         prepared=prepared,
+        extra_dirs=args.extra_data,
     )
     print(summary_line(f"the {args.cond}-conditioned policy", summary))
     return 0

@@ -215,12 +215,15 @@ def record_expert_episode(
     options: dict[str, Any] | None = None,
     reset: bool = True,
     keep_failed: bool = False,
+    expert=None,
 ) -> Episode:
     """Reset `env` (a FafEnv, unwrapped) with `seed`, run its expert and record the episode.
 
     With `reset=False` the episode starts from the env's current state (the expert is still
-    drawn from `seed`). Successful when the task's success check passes within `max_steps`.
-    A failed episode carries no arrays unless `keep_failed` (then its goal is the last frame).
+    drawn from `seed`); `expert`: a factory `expert(env, seed)` in place of the task's expert
+    (e.g. faf_sim/data/recovery.py's). Successful when the task's success check passes within
+    `max_steps`. A failed episode carries no arrays unless `keep_failed` (then its goal is the
+    last frame).
     """
     if reset:
         obs, info = env.reset(seed=seed, options=options)
@@ -230,7 +233,7 @@ def record_expert_episode(
     recorder = EpisodeRecorder(env, config)
     if info.get("success"):
         return Episode(seed, False, -1, 0, instruction, {}, "already successful at reset")
-    expert = make_expert(env, seed)
+    expert = (expert or make_expert)(env, seed)
     noise = ActionNoise(config, env.control_dt, seed) if config.action_noise_m > 0 else None
     recorder.start()
     success_step, held, action = -1, 0, None
