@@ -1,7 +1,10 @@
 """Where does a pick fail? For the tasks that carry an object, per episode: the step of the
 first close command (gripper > 0.5), the grasp site's horizontal and vertical offset from the
 carried object's centre of mass then, the same offsets of the position that close's action
-commands (the target), and the object's highest lift above where reset left it.
+commands (the target), the object's highest lift above where reset left it, its lowest
+point below it (`drop_cm`: beyond FELL_CM it left the table), and the deepest penetration of
+any of its contacts (`max_penetration_mm`: a light object squeezed into the table by the arm
+sinks into it, and once centimetres deep MuJoCo's soft contact can shoot it off).
 The object's pose is read for this diagnosis only (a `--privileged-object` run sees its position).
 
 python scripts/grasp_diagnosis.py --policy oracle --policy-run runs/policy_flow_3600 \
@@ -22,6 +25,7 @@ import numpy as np
 CARRYING = ("BinPicking", "PutFruitOnPlate", "BussingTable", "StackCup", "StackBlock")
 CLOSE_COMMAND = 0.5  # a gripper command above this closes the hand (0 open, 1 closed)
 C_GRIPPER = 7  # index of the gripper in an ee_pose action
+FELL_CM = 20.0  # an object this far below where reset left it is off the table (0.75 m high)
 CLOSE_KEYS = ("close_step", "close_dxy_cm", "close_dz_cm", "target_dxy_cm", "target_dz_cm")
 
 
@@ -49,6 +53,16 @@ def write_report(path: Path, **fields) -> None:
     print(f"wrote {path}")
 
 
+def deepest_contact_m(u, body: int) -> float:
+    """The deepest penetration of a contact of `body` now [m] (0 without one)."""
+    depth = 0.0
+    for i in range(u.data.ncon):
+        c = u.data.contact[i]
+        if body in (u.model.geom_bodyid[c.geom1], u.model.geom_bodyid[c.geom2]):
+            depth = max(depth, -float(c.dist))
+    return depth
+
+
 def episode(source, env, seed: int) -> dict:
     """One episode of `source` on `env` from `reset(seed)`, with the close and lift record."""
     obs, info = env.reset(seed=seed, options=source.reset_options() or None)
@@ -56,7 +70,7 @@ def episode(source, env, seed: int) -> dict:
     u = env.unwrapped
     body = u.carried_body()
     z0 = float(u.data.xipos[body][2])
-    close, lift, steps = None, 0.0, 0
+    close, lift, drop, depth, steps = None, 0.0, 0.0, 0.0, 0
     while True:
         action = actor.act(obs)
         if close is None and float(action[C_GRIPPER]) > CLOSE_COMMAND:
@@ -74,6 +88,8 @@ def episode(source, env, seed: int) -> dict:
         obs, _, terminated, truncated, info = env.step(action)
         steps += 1
         lift = max(lift, float(info["carried_lift_m"]))
+        drop = min(drop, float(u.data.xipos[body][2]) - z0)
+        depth = max(depth, deepest_contact_m(u, body))
         if terminated or truncated:
             break
     return {
@@ -81,6 +97,8 @@ def episode(source, env, seed: int) -> dict:
         "success": bool(info.get("success")),
         "steps": steps,
         "lift_cm": 100 * lift,
+        "drop_cm": 100 * drop,
+        "max_penetration_mm": 1000 * depth,
         "start_z_m": z0,
         **(close or dict.fromkeys(CLOSE_KEYS)),
     }
@@ -126,6 +144,7 @@ def main(argv=None) -> int:
             f"{task}: closed in {len(closes)}/{len(rows[task])}, median offset at the close "
             f"{statistics.median(closes) if closes else float('nan'):.1f} cm, lifted >= "
             f"{100 * LIFTED_M:g} cm in {sum(r['lift_cm'] >= 100 * LIFTED_M for r in rows[task])}, "
+            f"off the table in {sum(r['drop_cm'] <= -FELL_CM for r in rows[task])}, "
             f"succeeded in "
             f"{sum(r['success'] for r in rows[task])}",
             flush=True,

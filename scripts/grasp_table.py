@@ -2,7 +2,8 @@
 
 One column per JSON (`LABEL=PATH`), one row per measure, over all the episodes of its tasks:
 how many close the hand, how far from the object (horizontally) the first close is, how many
-lift the object 5 cm or more, how many succeed.
+lift the object 5 cm or more, how many leave it off the table or pressed 1 cm into a
+surface (JSONs that measured it), how many succeed.
 
     python scripts/grasp_table.py "30 demos=results/.../grasp_demos30.json" \
         "90 demos=results/.../grasp_demos90.json"
@@ -19,6 +20,8 @@ from faf_sim.eval.success_stats import LIFTED_M  # eval-table's "lifted" thresho
 
 LIFT_CM = 100 * LIFTED_M
 NEAR_CM = 2.0
+FELL_CM = 20.0  # grasp_diagnosis.py's
+DEEP_MM = 10.0
 
 
 def column(report: dict) -> dict:
@@ -28,7 +31,7 @@ def column(report: dict) -> dict:
     def median(values, digits=1):
         return f"{statistics.median(values):.{digits}f}" if values else "-"
 
-    return {
+    row = {
         "episodes": str(len(episodes)),
         "episodes with a close command": str(len(closes)),
         "median horizontal offset of the grasp site from the object at the first close [cm]": (
@@ -45,6 +48,14 @@ def column(report: dict) -> dict:
         ),
         "successes": str(sum(bool(e["success"]) for e in episodes)),
     }
+    if all("drop_cm" in e for e in episodes):  # JSONs from before measured neither
+        row[f"object off the table ({FELL_CM:.0f} cm or more below its start)"] = str(
+            sum(e["drop_cm"] <= -FELL_CM for e in episodes)
+        )
+        row[f"object pressed {DEEP_MM:.0f} mm or more into a contact"] = str(
+            sum(e["max_penetration_mm"] >= DEEP_MM for e in episodes)
+        )
+    return row
 
 
 def main() -> None:
@@ -60,8 +71,8 @@ def main() -> None:
         columns.append(column(json.loads(Path(path).read_text())))
     print("| carrying episodes | " + " | ".join(labels) + " |")
     print("|:---|" + "---:|" * len(labels))
-    for row in columns[0]:
-        print(f"| {row} | " + " | ".join(c[row] for c in columns) + " |")
+    for row in dict.fromkeys(key for c in columns for key in c):  # every column's rows
+        print(f"| {row} | " + " | ".join(c.get(row, "-") for c in columns) + " |")
 
 
 if __name__ == "__main__":
