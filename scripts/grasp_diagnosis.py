@@ -2,7 +2,8 @@
 first close command (gripper > 0.5), the grasp site's horizontal and vertical offset from the
 carried object's centre of mass then, the same offsets of the position that close's action
 commands (the target), the object's highest lift above where reset left it, its lowest
-point below it (`drop_cm`: beyond FELL_CM it left the table), and the deepest penetration of
+point below it before it was ever lifted 5 cm (`drop_cm`: beyond FELL_CM it fell off the
+table rather than was carried down to a place), and the deepest penetration of
 any of its contacts (`max_penetration_mm`: a light object squeezed into the table by the arm
 sinks into it, and once centimetres deep MuJoCo's soft contact can shoot it off).
 The object's pose is read for this diagnosis only (a `--privileged-object` run sees its position).
@@ -21,6 +22,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+from faf_sim.eval.success_stats import LIFTED_M  # eval-table's "lifted"
 
 CARRYING = ("BinPicking", "PutFruitOnPlate", "BussingTable", "StackCup", "StackBlock")
 CLOSE_COMMAND = 0.5  # a gripper command above this closes the hand (0 open, 1 closed)
@@ -88,7 +91,8 @@ def episode(source, env, seed: int) -> dict:
         obs, _, terminated, truncated, info = env.step(action)
         steps += 1
         lift = max(lift, float(info["carried_lift_m"]))
-        drop = min(drop, float(u.data.xipos[body][2]) - z0)
+        if lift < LIFTED_M:  # not carried yet: a drop now is a fall
+            drop = min(drop, float(u.data.xipos[body][2]) - z0)
         depth = max(depth, deepest_contact_m(u, body))
         if terminated or truncated:
             break
@@ -122,7 +126,6 @@ def main(argv=None) -> int:
 
     import faf_sim  # noqa: F401  (registers the tasks)
     from faf_sim.eval.rollout import PolicyRequest, load_policy
-    from faf_sim.eval.success_stats import LIFTED_M
     from faf_sim.registry import env_id
 
     request = PolicyRequest(

@@ -21,7 +21,7 @@ from faf_sim.eval.success_stats import LIFTED_M  # eval-table's "lifted" thresho
 LIFT_CM = 100 * LIFTED_M
 NEAR_CM = 2.0
 FELL_CM = 20.0  # grasp_diagnosis.py's
-DEEP_MM = 10.0
+DEEP_MM = 15.0  # the experts' deepest contact in these tasks: 11 mm (BinPicking)
 
 
 def column(report: dict) -> dict:
@@ -49,7 +49,7 @@ def column(report: dict) -> dict:
         "successes": str(sum(bool(e["success"]) for e in episodes)),
     }
     if all("drop_cm" in e for e in episodes):  # JSONs from before measured neither
-        row[f"object off the table ({FELL_CM:.0f} cm or more below its start)"] = str(
+        row[f"object fallen ({FELL_CM:.0f} cm or more below its start, never lifted)"] = str(
             sum(e["drop_cm"] <= -FELL_CM for e in episodes)
         )
         row[f"object pressed {DEEP_MM:.0f} mm or more into a contact"] = str(
