@@ -9,7 +9,8 @@
 # and the task's expert finishes each episode from there, recorded with the episode's reference
 # flow. It trains the same preset on the plain demos plus these (train-policy --extra-data)
 # and scores its Oracle on the validation seeds 2000+, paired with the plain run's episodes
-# (results/closed_loop/noise_scale/episodes/scale1@step1800_*), with the grasps.
+# (results/closed_loop/noise_scale/episodes/scale1@step1800_*), with both runs' grasps and the
+# experts' on the same seeds.
 #
 # The reading, fixed before scoring: recovery demos help the picks if the run's Oracle
 # completes at least 5 of the 25 carrying validation episodes, or lifts the object in at least
@@ -17,7 +18,7 @@
 # data if the Oracle succeeds in at least 5 more of the 65 validation episodes than the plain
 # run's 25.
 #
-#   bash scripts/policy_recovery.sh              # all of it (~75 min on a 2-core machine)
+#   bash scripts/policy_recovery.sh              # all of it (~80 min on a 2-core machine)
 #   STAGE=eval bash scripts/policy_recovery.sh   # only the validation evaluations
 #
 # Every step resumes: the collection (seeds tried are skipped) and the training from their
@@ -62,11 +63,16 @@ fi
 
 if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the carrying episodes close the hand
   grasp_once "$OUT/grasp_recovery.json" "$RUN"
+  grasp_once "$OUT/grasp_plain.json" "$POLICY_RUN"  # again: falls and contact depths are new
+  [[ -f $OUT/grasp_expert.json ]] || python scripts/grasp_diagnosis.py --policy expert \
+    --tasks "$CARRYING_TASKS" --seeds 2000-$((2000 + VALID_EPISODES - 1)) \
+    --json "$OUT/grasp_expert.json"
 fi
 
 if [[ $STAGE == all || $STAGE == table ]]; then  # paired on the same episodes
   faf-sim eval-table "$BASE"/episodes/scale1@step1800_*.json \
     "$OUT"/episodes/recovery@step1800_*.json --json "$OUT/validation.json"
-  python scripts/grasp_table.py "plain demos=$BASE/grasp_scale1.json" \
-    "plain + recovery demos=$OUT/grasp_recovery.json" > "$OUT/grasps.md"
+  python scripts/grasp_table.py "plain demos=$OUT/grasp_plain.json" \
+    "plain + recovery demos=$OUT/grasp_recovery.json" "scripted expert=$OUT/grasp_expert.json" \
+    > "$OUT/grasps.md"
 fi

@@ -1,0 +1,105 @@
+"""A probe of stiffer contacts, for the squeezed-object fault (results/closed_loop/recovery/):
+the scripted experts' success and a learned policy's squeezes with the contacts of the model
+changed after the env is made (never saved: the project's physics stays as it is).
+
+`--stiffen all`: solref 0.004 (the finger pads') on every geom of priority 0; `table_top`: the
+table top alone, with a priority above the pads'. Per expert episode its success; per policy
+episode (the Oracle of --policy-run on TASK:SEED pairs) the object's lowest point before any
+lift of 5 cm and its deepest contact.
+
+python scripts/contact_probe.py --stiffen all --expert-seeds 0-2 \
+    --policy-run runs/policy_flow --episodes BinPicking:0,BinPicking:3,PutFruitOnPlate:2003 \
+    --goal-cache runs/goals --json probe.json
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from faf_sim.eval.success_stats import LIFTED_M
+
+STIFF_SOLREF = (0.004, 1.0)  # the pads' (assets/hsr/hsr.xml): 2 timesteps, critical damping
+
+
+def stiffen(model, which: str) -> None:
+    for g in range(model.ngeom):
+        if which == "all" and model.geom_priority[g] == 0:
+            model.geom_solref[g] = STIFF_SOLREF
+        elif which == "table_top" and model.geom(g).name == "table_top":
+            model.geom_priority[g] = 2
+            model.geom_solref[g] = STIFF_SOLREF
+
+
+def policy_episode(source, env, seed: int) -> dict:
+    from grasp_diagnosis import deepest_contact_m
+
+    u = env.unwrapped
+    obs, info = env.reset(seed=seed, options=source.reset_options() or None)
+    body = u.carried_body()
+    z0 = float(u.data.xipos[body][2])
+    actor = source.episode(env, seed, obs, info)
+    lift, drop, depth = 0.0, 0.0, 0.0
+    while True:
+        obs, _, terminated, truncated, info = env.step(actor.act(obs))
+        lift = max(lift, float(info["carried_lift_m"]))
+        if lift < LIFTED_M:
+            drop = min(drop, float(u.data.xipos[body][2]) - z0)
+        depth = max(depth, deepest_contact_m(u, body))
+        if terminated or truncated:
+            break
+    return {
+        "seed": seed,
+        "success": bool(info["success"]),
+        "drop_cm": 100 * drop,
+        "max_penetration_mm": 1000 * depth,
+    }
+
+
+def main(argv=None) -> int:
+    from grasp_diagnosis import seed_range, write_report
+
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--stiffen", choices=("none", "all", "table_top"), required=True)
+    p.add_argument("--expert-seeds", type=seed_range, default=None)
+    p.add_argument("--policy-run", default=None)
+    p.add_argument("--episodes", default="", help="TASK:SEED,... of the policy's Oracle")
+    p.add_argument("--goal-cache", default=None)
+    p.add_argument("--json", type=Path, required=True)
+    args = p.parse_args(argv)
+
+    import gymnasium as gym
+
+    import faf_sim  # noqa: F401  (registers the tasks)
+    from faf_sim.eval.rollout import PolicyRequest, load_policy, run_episode
+    from faf_sim.registry import env_id, tasks
+
+    experts = {}
+    for task in tasks(benchmark_only=True) if args.expert_seeds else ():
+        env = gym.make(env_id(task))
+        stiffen(env.unwrapped.model, args.stiffen)
+        experts[task] = [
+            bool(run_episode(env, task, s, "expert").success) for s in args.expert_seeds
+        ]
+        print(task, experts[task], flush=True)
+        env.close()
+    squeezes = []
+    if args.episodes:
+        request = PolicyRequest("oracle", args.policy_run, threads=1, goal_cache=args.goal_cache)
+        source = load_policy(request)
+        for item in args.episodes.split(","):
+            task, seed = item.split(":")
+            env = gym.make(env_id(task), **source.env_kwargs())
+            stiffen(env.unwrapped.model, args.stiffen)
+            row = {"task": task, **policy_episode(source, env, int(seed))}
+            print(row, flush=True)
+            squeezes.append(row)
+            env.close()
+    n = sum(len(v) for v in experts.values())
+    print(f"experts: {sum(map(sum, experts.values()))} of {n} succeed")
+    write_report(args.json, stiffen=args.stiffen, experts=experts, policy_episodes=squeezes)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
