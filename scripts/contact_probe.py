@@ -3,9 +3,11 @@ the scripted experts' success and a learned policy's squeezes with the contacts 
 changed after the env is made (never saved: the project's physics stays as it is).
 
 `--stiffen all`: solref 0.004 (the finger pads') on every geom of priority 0; `table_top`: the
-table top alone, with a priority above the pads'. Per expert episode its success; per policy
-episode (the Oracle of --policy-run on TASK:SEED pairs) the object's lowest point before any
-lift of 5 cm and its deepest contact.
+table top alone, with a priority above the pads'; `props`: the geoms of every free-floating
+prop (the objects the tasks carry and push), with the pads' priority, so that their every
+contact takes 0.004 and the robot's, the table's and the towel's others stay as they are.
+Per expert episode its success; per policy episode (the Oracle of --policy-run on TASK:SEED
+pairs) the object's lowest point before any lift of 5 cm and its deepest contact.
 
 python scripts/contact_probe.py --stiffen all --expert-seeds 0-2 \
     --policy-run runs/policy_flow --episodes BinPicking:0,BinPicking:3,PutFruitOnPlate:2003 \
@@ -22,9 +24,24 @@ from faf_sim.eval.success_stats import LIFTED_M
 STIFF_SOLREF = (0.004, 1.0)  # the pads' (assets/hsr/hsr.xml): 2 timesteps, critical damping
 
 
+def free_bodies(model) -> set[int]:
+    """The bodies on a free joint (the props that lie loose in the scene)."""
+    import mujoco
+
+    return {
+        int(model.jnt_bodyid[j])
+        for j in range(model.njnt)
+        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE
+    }
+
+
 def stiffen(model, which: str) -> None:
+    loose = free_bodies(model) if which == "props" else set()
     for g in range(model.ngeom):
-        if which == "all" and model.geom_priority[g] == 0:
+        if which == "props" and int(model.geom_bodyid[g]) in loose:
+            model.geom_priority[g] = 1
+            model.geom_solref[g] = STIFF_SOLREF
+        elif which == "all" and model.geom_priority[g] == 0:
             model.geom_solref[g] = STIFF_SOLREF
         elif which == "table_top" and model.geom(g).name == "table_top":
             model.geom_priority[g] = 2
@@ -60,7 +77,7 @@ def main(argv=None) -> int:
     from grasp_diagnosis import seed_range, write_report
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--stiffen", choices=("none", "all", "table_top"), required=True)
+    p.add_argument("--stiffen", choices=("none", "all", "table_top", "props"), required=True)
     p.add_argument("--expert-seeds", type=seed_range, default=None)
     p.add_argument("--policy-run", default=None)
     p.add_argument("--episodes", default="", help="TASK:SEED,... of the policy's Oracle")
