@@ -145,8 +145,8 @@ def test_the_clear_rise_lifts_a_hand_low_beside_the_object_before_the_expert():
 def test_collect_recovery_branches_records_the_experts_finish_and_resumes(demo_dir, tmp_path):
     """A tiny run's recovery episodes on ReachTarget: each demo starts where the policy left
     the robot after its branch step (its first close command or max_prefix on even seeds, a
-    step before it on odd ones), ends in the task's success, and keeps the reset's reference flow, G and qpos;
-    a second call finds every seed tried and adds nothing."""
+    step before it on odd ones), ends in the task's success, and keeps the reset's reference
+    flow, G and qpos; a second call finds every seed tried and adds nothing."""
     import gymnasium as gym
 
     import faf_sim  # noqa: F401
@@ -181,3 +181,32 @@ def test_collect_recovery_branches_records_the_experts_finish_and_resumes(demo_d
     env.close()
     again = R.collect_recovery(request, ["ReachTarget"], [3, 4], out, 1, config, progress=False)
     assert again["ReachTarget"] == {"demos": 2, "failures": {}}
+
+
+def test_contact_probe_stiffens_only_the_geoms_it_names():
+    """scripts/contact_probe.py: `props` changes the geoms of free-joint bodies only (to the
+    pads' solref and priority), `table_top` the table top only, `none` nothing."""
+    import gymnasium as gym
+    from run_helpers import load_script
+
+    import faf_sim  # noqa: F401
+    from faf_sim.registry import env_id
+
+    probe = load_script("contact_probe")
+    env = gym.make(env_id("BinPicking")).unwrapped
+    m = env.model
+    before = (m.geom_solref.copy(), m.geom_priority.copy())
+    loose = probe.free_bodies(m)
+    assert m.body("can").id in loose and m.body("table").id not in loose
+    for which in ("none", "props", "table_top"):
+        m.geom_solref[:], m.geom_priority[:] = before
+        probe.stiffen(m, which)
+        changed = {g for g in range(m.ngeom) if not np.array_equal(m.geom_solref[g], before[0][g])}
+        if which == "none":
+            assert not changed
+        elif which == "props":
+            assert changed and all(int(m.geom_bodyid[g]) in loose for g in changed)
+            assert all(m.geom_priority[g] == 1 for g in changed)
+        else:
+            assert {m.geom(g).name for g in changed} == {"table_top"}
+    env.close()
