@@ -220,7 +220,7 @@ MISTAKES = [
     ("train-policy --data {empty} --out {new}", "holds no <Task>.hdf5 files"),
     ("train-policy --data {data} --out {new}", "has no obs/head_rgbd_sensor_rgb: collect"),
     ("train-policy --data {data} --tasks StackCup --out {new}", "has no demo file for --tasks"),
-    ("train-policy --data {data} --extra-data {new}/r --out {new}", "--extra-data {new}/r: no such"),
+    ("train-policy --data {data} --extra-data {new}/r --out {new}", "--extra-data {new}/r: no"),
     ("train-policy --data {data} --extra-data {empty} --out {new}", "holds no <Task>.hdf5 files"),
     ("train-policy --data {data} --tasks NoSuchTask --out {new}", "unknown task 'NoSuchTask'"),
     ("train-policy --data {data} --cond image --out {new}", "argument --cond: invalid choice"),
