@@ -35,7 +35,7 @@ CLOSE_COMMAND = 0.5  # a gripper command above this closes the hand (0 open, 1 c
 GRIPPER = 7  # index of the gripper in an ee_pose action
 CLEAR_RADIUS_M = 0.12  # a hand this near the carried object's centre horizontally...
 CLEAR_HEIGHT_M = 0.10  # ...and below this height above it rises to that height first
-CLEAR_SPEED_M_S = 0.08  # how fast it rises (the experts' approach speed)
+CLEAR_SPEED_M_S = 0.08  # how fast it rises [m/s]: slow, as a teleoperator lifting clear
 
 
 class ClearThenExpert:
