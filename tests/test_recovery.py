@@ -210,3 +210,26 @@ def test_contact_probe_stiffens_only_the_geoms_it_names():
         else:
             assert {m.geom(g).name for g in changed} == {"table_top"}
     env.close()
+
+
+def test_grasp_diagnosis_reads_how_deep_an_object_sits_in_its_contacts():
+    """scripts/grasp_diagnosis.py's contact depth: about 0 for the block resting where reset
+    put it, about 1 cm for the same block put 1 cm into the table."""
+    import gymnasium as gym
+    import mujoco
+    from run_helpers import load_script
+
+    import faf_sim  # noqa: F401
+    from faf_sim.registry import env_id
+
+    diagnosis = load_script("grasp_diagnosis")
+    env = gym.make(env_id("StackBlock")).unwrapped
+    env.reset(seed=0)
+    body = env.carried_body()
+    resting = diagnosis.deepest_contact_m(env, body)
+    assert 0.0 <= resting < 0.002
+    joint = next(j for j in range(env.model.njnt) if env.model.jnt_bodyid[j] == body)
+    env.data.qpos[env.model.jnt_qposadr[joint] + 2] -= 0.01  # the free joint's z
+    mujoco.mj_forward(env.model, env.data)
+    assert abs(diagnosis.deepest_contact_m(env, body) - (resting + 0.01)) < 0.002
+    env.close()
