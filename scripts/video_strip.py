@@ -26,10 +26,15 @@ def read_frames(path: Path) -> list[np.ndarray]:
         reader.close()
 
 
-def strip(frames: list[np.ndarray], count: int, width: int, label: str) -> np.ndarray:
-    """`count` frames from first to last, each resized to `width` px wide, side by side, with
-    `label` and each frame's index written on it."""
-    picks = np.linspace(0, len(frames) - 1, count).round().astype(int)
+def strip(
+    frames: list[np.ndarray], count: int, width: int, label: str, span: tuple | None = None
+) -> np.ndarray:
+    """`count` frames from first to last (or from `span`'s first to its last index, clipped to
+    the video), each resized to `width` px wide, side by side, with `label` and each frame's
+    index written on it."""
+    first, last = (0, len(frames) - 1) if span is None else span
+    last = min(last, len(frames) - 1)
+    picks = np.linspace(min(first, last), last, count).round().astype(int)
     tiles = []
     for index in picks:
         frame = frames[index]
@@ -49,14 +54,23 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("videos", nargs="+", type=Path)
     parser.add_argument("--frames", type=int, default=6, help="frames per video")
     parser.add_argument("--width", type=int, default=160, help="px per frame")
+    parser.add_argument(
+        "--span", default=None, help="FIRST-LAST: the frames to pick from (default: all)"
+    )
     parser.add_argument("--out", type=Path, required=True, help="PNG path")
     args = parser.parse_args(argv)
     if args.frames < 1 or args.width < 8:
         parser.error("--frames must be >= 1 and --width >= 8")
+    span = None
+    if args.span is not None:
+        first, sep, last = args.span.partition("-")
+        if not (sep and first.isdigit() and last.isdigit() and int(first) <= int(last)):
+            parser.error(f"--span {args.span}: expected FIRST-LAST frame indices, FIRST <= LAST")
+        span = (int(first), int(last))
     missing = [str(v) for v in args.videos if not v.is_file()]
     if missing:
         parser.error(f"no such video: {', '.join(missing)}")
-    rows = [strip(read_frames(v), args.frames, args.width, v.stem) for v in args.videos]
+    rows = [strip(read_frames(v), args.frames, args.width, v.stem, span) for v in args.videos]
     width = max(r.shape[1] for r in rows)
     rows = [np.pad(r, ((0, 0), (0, width - r.shape[1]), (0, 0))) for r in rows]
     write_rgb_png(np.concatenate(rows, axis=0), args.out)
