@@ -233,3 +233,20 @@ def test_grasp_diagnosis_reads_how_deep_an_object_sits_in_its_contacts():
     mujoco.mj_forward(env.model, env.data)
     assert abs(diagnosis.deepest_contact_m(env, body) - (resting + 0.01)) < 0.002
     env.close()
+
+
+def test_video_strip_picks_its_frames_from_the_span():
+    """scripts/video_strip.py --span: the picked frames spread from the span's first to its
+    last index (clipped to the video); without it, over the whole video."""
+    from run_helpers import load_script
+
+    video_strip = load_script("video_strip")
+    frames = [np.full((40, 40, 3), 10 * i, dtype=np.uint8) for i in range(10)]
+
+    def picked(span):
+        row = video_strip.strip(frames, 3, 40, "x", span)
+        return [int(row[20, 40 * k + 35, 0]) // 10 for k in range(3)]
+
+    assert picked((2, 6)) == [2, 4, 6]
+    assert picked(None) == [0, 4, 9]  # 4.5 rounds to even
+    assert picked((4, 50)) == [4, 6, 9]  # clipped to the last frame; 6.5 rounds to even
