@@ -1,0 +1,75 @@
+"""The study scripts' diagnostics: contact_probe.py's stiffening, grasp_diagnosis.py's contact
+depth, video_strip.py's frame picks."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def test_contact_probe_stiffens_only_the_geoms_it_names():
+    """scripts/contact_probe.py: `props` changes the geoms of free-joint bodies only (to the
+    pads' solref and priority), `table_top` the table top only, `none` nothing."""
+    import gymnasium as gym
+    from run_helpers import load_script
+
+    import faf_sim  # noqa: F401
+    from faf_sim.registry import env_id
+
+    probe = load_script("contact_probe")
+    env = gym.make(env_id("BinPicking")).unwrapped
+    m = env.model
+    before = (m.geom_solref.copy(), m.geom_priority.copy())
+    loose = probe.free_bodies(m)
+    assert m.body("can").id in loose and m.body("table").id not in loose
+    for which in ("none", "props", "table_top"):
+        m.geom_solref[:], m.geom_priority[:] = before
+        probe.stiffen(m, which)
+        changed = {g for g in range(m.ngeom) if not np.array_equal(m.geom_solref[g], before[0][g])}
+        if which == "none":
+            assert not changed
+        elif which == "props":
+            assert changed and all(int(m.geom_bodyid[g]) in loose for g in changed)
+            assert all(m.geom_priority[g] == 1 for g in changed)
+        else:
+            assert {m.geom(g).name for g in changed} == {"table_top"}
+    env.close()
+
+
+def test_grasp_diagnosis_reads_how_deep_an_object_sits_in_its_contacts():
+    """scripts/grasp_diagnosis.py's contact depth: about 0 for the block resting where reset
+    put it, about 1 cm for the same block put 1 cm into the table."""
+    import gymnasium as gym
+    import mujoco
+    from run_helpers import load_script
+
+    import faf_sim  # noqa: F401
+    from faf_sim.registry import env_id
+
+    diagnosis = load_script("grasp_diagnosis")
+    env = gym.make(env_id("StackBlock")).unwrapped
+    env.reset(seed=0)
+    body = env.carried_body()
+    resting = diagnosis.deepest_contact_m(env, body)
+    assert 0.0 <= resting < 0.002
+    joint = next(j for j in range(env.model.njnt) if env.model.jnt_bodyid[j] == body)
+    env.data.qpos[env.model.jnt_qposadr[joint] + 2] -= 0.01  # the free joint's z
+    mujoco.mj_forward(env.model, env.data)
+    assert abs(diagnosis.deepest_contact_m(env, body) - (resting + 0.01)) < 0.002
+    env.close()
+
+
+def test_video_strip_picks_its_frames_from_the_span():
+    """scripts/video_strip.py --span: the picked frames spread from the span's first to its
+    last index (clipped to the video); without it, over the whole video."""
+    from run_helpers import load_script
+
+    video_strip = load_script("video_strip")
+    frames = [np.full((40, 40, 3), 10 * i, dtype=np.uint8) for i in range(10)]
+
+    def picked(span):
+        row = video_strip.strip(frames, 3, 40, "x", span)
+        return [int(row[20, 40 * k + 35, 0]) // 10 for k in range(3)]
+
+    assert picked((2, 6)) == [2, 4, 6]
+    assert picked(None) == [0, 4, 9]  # 4.5 rounds to even
+    assert picked((4, 50)) == [4, 6, 9]  # clipped to the last frame; 6.5 rounds to even
