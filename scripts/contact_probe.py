@@ -19,8 +19,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from faf_sim.eval.success_stats import LIFTED_M
-
 STIFF_SOLREF = (0.004, 1.0)  # the pads' (assets/hsr/hsr.xml): 2 timesteps, critical damping
 
 
@@ -48,33 +46,11 @@ def stiffen(model, which: str) -> None:
             model.geom_solref[g] = STIFF_SOLREF
 
 
-def policy_episode(source, env, seed: int) -> dict:
-    from grasp_diagnosis import deepest_contact_m
-
-    u = env.unwrapped
-    obs, info = env.reset(seed=seed, options=source.reset_options() or None)
-    body = u.carried_body()
-    z0 = float(u.data.xipos[body][2])
-    actor = source.episode(env, seed, obs, info)
-    lift, drop, depth = 0.0, 0.0, 0.0
-    while True:
-        obs, _, terminated, truncated, info = env.step(actor.act(obs))
-        lift = max(lift, float(info["carried_lift_m"]))
-        if lift < LIFTED_M:
-            drop = min(drop, float(u.data.xipos[body][2]) - z0)
-        depth = max(depth, deepest_contact_m(u, body))
-        if terminated or truncated:
-            break
-    return {
-        "seed": seed,
-        "success": bool(info["success"]),
-        "drop_cm": 100 * drop,
-        "max_penetration_mm": 1000 * depth,
-    }
+PROBE_KEYS = ("seed", "success", "drop_cm", "max_penetration_mm")
 
 
 def main(argv=None) -> int:
-    from grasp_diagnosis import seed_range, write_report
+    from grasp_diagnosis import episode, seed_range, write_report
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--stiffen", choices=("none", "all", "table_top", "props"), required=True)
@@ -108,7 +84,8 @@ def main(argv=None) -> int:
             task, seed = item.split(":")
             env = gym.make(env_id(task), **source.env_kwargs())
             stiffen(env.unwrapped.model, args.stiffen)
-            row = {"task": task, **policy_episode(source, env, int(seed))}
+            measured = episode(source, env, int(seed))  # grasp_diagnosis.py's measures
+            row = {"task": task, **{key: measured[key] for key in PROBE_KEYS}}
             print(row, flush=True)
             squeezes.append(row)
             env.close()
