@@ -23,11 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
+from faf_sim.data.recovery import CLOSE_COMMAND  # a gripper command above it closes the hand
+from faf_sim.data.recovery import GRIPPER as C_GRIPPER  # the gripper in an ee_pose action
 from faf_sim.eval.success_stats import LIFTED_M  # eval-table's "lifted"
 
 CARRYING = ("BinPicking", "PutFruitOnPlate", "BussingTable", "StackCup", "StackBlock")
-CLOSE_COMMAND = 0.5  # a gripper command above this closes the hand (0 open, 1 closed)
-C_GRIPPER = 7  # index of the gripper in an ee_pose action
 FELL_CM = 20.0  # an object this far below where reset left it is off the table (0.75 m high)
 CLOSE_KEYS = ("close_step", "close_dxy_cm", "close_dz_cm", "target_dxy_cm", "target_dz_cm")
 
