@@ -156,11 +156,16 @@ def record_recovery(env, task: str, seed: int, source, config: RecoveryConfig) -
 _WORKER: dict = {}  # per process: the policy source and one env per task
 
 
+def _set_worker(source, config: RecoveryConfig) -> None:
+    _WORKER.clear()
+    _WORKER.update(source=source, config=config, envs={})
+
+
 def _worker_init(request, config: RecoveryConfig) -> None:
+    """Pool initializer: each worker process loads the policy itself."""
     from faf_sim.eval.rollout import load_policy
 
-    _WORKER.clear()
-    _WORKER.update(source=load_policy(request), config=config, envs={})
+    _set_worker(load_policy(request), config)
 
 
 def _worker_env(task: str):
@@ -184,14 +189,13 @@ def _worker_run(job: tuple[str, int]) -> Episode:
         return Episode(seed, False, -1, 0, "", {}, "error: " + traceback.format_exc(limit=4))
 
 
-def recovery_env_args(task: str, source_kwargs: dict, request, config: RecoveryConfig) -> dict:
-    """The recovery file's `env_args`: a demo file's (faf_sim.data.config.make_env_args) for
-    the data the policy was trained on, with the policy and branch rule that made it (a resume
-    with another policy run is refused by DemoFile)."""
+def recovery_env_args(task: str, collect, request, config: RecoveryConfig) -> dict:
+    """The recovery file's `env_args`: a demo file's (faf_sim.data.config.make_env_args, of
+    `collect`, recovery_collect_config) for the data the policy was trained on, with the policy
+    and branch rule that made it (a resume with another policy run is refused by DemoFile)."""
     from faf_sim.data.config import make_env_args
     from faf_sim.registry import env_id
 
-    collect = recovery_collect_config(source_kwargs, config)
     args = make_env_args(task, env_id(task), collect)
     args["recovery"] = {
         "policy": request.name,
@@ -242,11 +246,12 @@ def collect_recovery(
         )
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    collect = recovery_collect_config(kwargs, config)
     files = {
         task: DemoFile(
             out / f"{task}.hdf5",
-            recovery_env_args(task, kwargs, request, config),
-            recovery_collect_config(kwargs, config),
+            recovery_env_args(task, collect, request, config),
+            collect,
             seed_start=min(seeds),
         )
         for task in task_names
@@ -272,8 +277,7 @@ def collect_recovery(
 
     try:
         if workers <= 1:
-            _WORKER.clear()
-            _WORKER.update(source=source, config=config, envs={})
+            _set_worker(source, config)
             for job in jobs:
                 handle(job[0], _worker_run(job))
         else:
