@@ -14,13 +14,7 @@ import argparse
 import json
 import sys
 
-
-def seed_range(text: str) -> list[int]:
-    lo, _, hi = text.partition("-")
-    seeds = list(range(int(lo), int(hi or lo) + 1))
-    if not seeds:
-        raise argparse.ArgumentTypeError(f"empty seed range {text!r}")
-    return seeds
+from grasp_diagnosis import seed_range  # scripts/, beside this file
 
 
 def main(argv=None) -> int:
@@ -37,6 +31,8 @@ def main(argv=None) -> int:
     p.add_argument("--max-prefix", type=int, default=150, help="latest branch step")
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
+    if not args.seeds:
+        p.error("--seeds: an empty range (LO-HI with LO <= HI)")
 
     from faf_sim.data.recovery import RecoveryConfig, collect_recovery
     from faf_sim.eval.rollout import LEARNED_POLICIES, PolicyRequest
