@@ -28,7 +28,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from faf_sim.data.reader import frame_indices
+from faf_sim.data.reader import demo_sort_key, frame_indices
 
 from ..common.data_record import make_record
 from ..flow.dataset import task_files, to_normalized
@@ -187,7 +187,7 @@ def load_policy_demos(
 
 def _demo_groups(f: h5py.File, path, split: str | None) -> list[h5py.Group]:
     """The demo groups of one file in seed order, or those of its `mask/<split>`."""
-    names = sorted(f["data"].keys(), key=lambda name: int(name.split("_")[-1]))
+    names = sorted(f["data"].keys(), key=demo_sort_key)
     if split is not None:
         if split not in f.get("mask", {}):
             raise DataError(f"{path} has no split {split!r} (mask/)")
