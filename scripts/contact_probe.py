@@ -1,11 +1,18 @@
-"""A probe of stiffer contacts, for the squeezed-object fault (results/closed_loop/recovery/):
-the scripted experts' success and a learned policy's squeezes with the contacts of the model
-changed after the env is made (never saved: the project's physics stays as it is).
+"""A probe of stiffer contacts, for the squeezed-object fault (results/closed_loop/recovery/,
+results/prop_contacts/): the scripted experts' success and a learned policy's squeezes with the
+contacts of the model changed after the env is made with MuJoCo's default contacts
+(`prop_contacts="soft"`); `none` leaves them so.
 
 `--stiffen all`: solref 0.004 (the finger pads') on every geom of priority 0; `table_top`: the
 table top alone, with a priority above the pads'; `props`: the geoms of every free-floating
 prop (the objects the tasks carry and push), with the pads' priority, so that their every
-contact takes 0.004 and the robot's, the table's and the towel's others stay as they are.
+contact takes 0.004 and the robot's, the table's and the towel's others stay as they are;
+`props_over_pads`: the same with the pads raised above the props (priority 2), so that a
+grasp's pad contacts keep today's parameters; `light_props`: that for the props under 0.5 kg;
+`stiff_mix`: solref 0.004 on the props under 0.5 kg with a `solmix` that makes their
+parameters win the pair's average (priority, friction and condim mix as before); `deep_mix`:
+an impedance rising to 0.99 at 4 mm instead, on every free prop; `firm`: that on the props
+under 0.5 kg, the env's `prop_contacts="firm"` (faf_sim/scene/contacts.py).
 Per expert episode its success; per policy episode (the Oracle of --policy-run on TASK:SEED
 pairs) the object's lowest point before any lift of 5 cm and its deepest contact.
 
@@ -33,10 +40,40 @@ def free_bodies(model) -> set[int]:
     }
 
 
+LIGHT_KG = 0.5  # `light_props`: the props whose weight a squeeze can press most deeply
+DEEP_SOLIMP = (0.9, 0.99, 0.004, 0.5, 2.0)  # `deep_mix`: today's up to 1 mm, stiffer below
+SOLMIX = 1000.0  # `*_mix`: the prop's parameters win the average; priority and friction stay
+
+
 def stiffen(model, which: str) -> None:
-    loose = free_bodies(model) if which == "props" else set()
+    if which == "firm":  # the project's default since the probes: faf_sim/scene/contacts.py
+        from faf_sim.scene.contacts import apply_prop_contacts
+
+        apply_prop_contacts(model, "firm")
+        return
+    if which in ("stiff_mix", "stiff8_mix", "deep_mix"):
+        loose = free_bodies(model)
+        if which != "deep_mix":
+            loose = {b for b in loose if model.body_subtreemass[b] < LIGHT_KG}
+        for g in range(model.ngeom):
+            if int(model.geom_bodyid[g]) in loose:
+                model.geom_solmix[g] = SOLMIX
+                if which == "stiff_mix":
+                    model.geom_solref[g] = STIFF_SOLREF
+                elif which == "stiff8_mix":
+                    model.geom_solref[g] = (0.008, 1.0)
+                else:
+                    model.geom_solimp[g] = DEEP_SOLIMP
+        return
+    loose = free_bodies(model) if which in ("props", "props_over_pads", "light_props") else set()
+    if which == "light_props":
+        loose = {b for b in loose if model.body_subtreemass[b] < LIGHT_KG}
+    over_pads = which in ("props_over_pads", "light_props")
     for g in range(model.ngeom):
-        if which == "props" and int(model.geom_bodyid[g]) in loose:
+        if over_pads and model.geom_priority[g] == 1 and int(model.geom_bodyid[g]) not in loose:
+            model.geom_priority[g] = 2  # the pads keep winning against a prop: grasps unchanged
+    for g in range(model.ngeom):
+        if int(model.geom_bodyid[g]) in loose:
             model.geom_priority[g] = 1
             model.geom_solref[g] = STIFF_SOLREF
         elif which == "all" and model.geom_priority[g] == 0:
@@ -46,6 +83,18 @@ def stiffen(model, which: str) -> None:
             model.geom_solref[g] = STIFF_SOLREF
 
 
+STIFFEN = (
+    "none",
+    "all",
+    "table_top",
+    "props",
+    "props_over_pads",
+    "light_props",
+    "stiff_mix",
+    "stiff8_mix",
+    "deep_mix",
+    "firm",
+)
 PROBE_KEYS = ("seed", "success", "drop_cm", "max_penetration_mm")
 
 
@@ -53,7 +102,7 @@ def main(argv=None) -> int:
     from grasp_diagnosis import episode, seed_range, write_report
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--stiffen", choices=("none", "all", "table_top", "props"), required=True)
+    p.add_argument("--stiffen", choices=STIFFEN, required=True)
     p.add_argument("--expert-seeds", type=seed_range, default=None)
     p.add_argument("--policy-run", default=None)
     p.add_argument("--episodes", default="", help="TASK:SEED,... of the policy's Oracle")
@@ -69,7 +118,7 @@ def main(argv=None) -> int:
 
     experts = {}
     for task in tasks(benchmark_only=True) if args.expert_seeds else ():
-        env = gym.make(env_id(task))
+        env = gym.make(env_id(task), prop_contacts="soft")
         stiffen(env.unwrapped.model, args.stiffen)
         experts[task] = [
             bool(run_episode(env, task, s, "expert").success) for s in args.expert_seeds
@@ -82,7 +131,7 @@ def main(argv=None) -> int:
         source = load_policy(request)
         for item in args.episodes.split(","):
             task, seed = item.split(":")
-            env = gym.make(env_id(task), **source.env_kwargs())
+            env = gym.make(env_id(task), **{**source.env_kwargs(), "prop_contacts": "soft"})
             stiffen(env.unwrapped.model, args.stiffen)
             measured = episode(source, env, int(seed))  # grasp_diagnosis.py's measures
             row = {"task": task, **{key: measured[key] for key in PROBE_KEYS}}

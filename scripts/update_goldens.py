@@ -9,7 +9,7 @@ controller) and commit the file with the change; tests/test_golden.py fails by n
 unintended one. Two goldens per task and physics setting of `PHYSICS` (the env's defaults,
 and the `legacy` setting the flow studies' data of results/ was collected with: no gaze
 control, IK from the measured joints, whose goldens must never change while those results
-stand):
+stand; since the firm prop contacts it also sets `prop_contacts="soft"`):
 
 - `qpos`: `data.qpos` (float64: the robot's joints and every object's pose) after
   `CHECK_STEP` `env.step(expert.act(obs))` from `reset(seed)` in `obs_mode="state"`, checked
@@ -44,7 +44,10 @@ STEPS = 50  # control steps [0.1 s each]
 CHECK_STEP = 10  # the step whose qpos is compared on any machine
 QPOS_ATOL = 1e-9  # CPUs differ by ~1e-15 at CHECK_STEP; a change of physics by far more
 # name -> env kwargs of a physics setting the goldens cover
-PHYSICS = {"default": {}, "legacy": {"gaze": False, "ik_feedback": "measured"}}
+PHYSICS = {
+    "default": {},
+    "legacy": {"gaze": False, "ik_feedback": "measured", "prop_contacts": "soft"},
+}
 
 
 def golden_tasks() -> list[str]:

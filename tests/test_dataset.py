@@ -34,6 +34,7 @@ def test_layout(demo_file):
         assert args["env_name"] == "faf_sim/ReachTarget-v0" and args["image_size"] == R_PX
         assert args["grid_size"] == 10 and "faf_sim_version" in args and "config" in args
         assert CollectConfig.from_dict(json.loads(data.attrs["config"])) == CONFIG
+        assert args["env_kwargs"]["prop_contacts"] == "firm"  # the env default, recorded
         assert int(data.attrs["total"]) == 3
         assert int(data.attrs["attempts"]) == 3 + int(data.attrs["failures"])
         seeds = [int(data[f"demo_{k}"].attrs["seed"]) for k in range(3)]

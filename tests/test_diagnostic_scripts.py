@@ -16,7 +16,7 @@ def test_contact_probe_stiffens_only_the_geoms_it_names():
     from faf_sim.registry import env_id
 
     probe = load_script("contact_probe")
-    env = gym.make(env_id("BinPicking")).unwrapped
+    env = gym.make(env_id("BinPicking"), prop_contacts="soft").unwrapped  # as the probe makes it
     m = env.model
     before = (m.geom_solref.copy(), m.geom_priority.copy())
     loose = probe.free_bodies(m)

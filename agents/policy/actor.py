@@ -254,8 +254,8 @@ class LearnedPolicy:
 
     def env_kwargs(self) -> dict:
         """obs_mode rgb with the policy's cameras only (the goal option gives I and G), at the
-        training data's image size (the goal option renders them at it), with the gaze and IK
-        feedback the demos were collected with."""
+        training data's image size (the goal option renders them at it), with the gaze, IK
+        feedback and contacts the demos were collected with."""
         cfg = self.cfg
         return {
             "obs_mode": "rgb",
@@ -263,6 +263,7 @@ class LearnedPolicy:
             "image_size": cfg.data_image_size,
             "gaze": cfg.data_gaze,
             "ik_feedback": cfg.data_ik_feedback,
+            "prop_contacts": cfg.data_prop_contacts,
         }
 
     def reset_options(self) -> dict:

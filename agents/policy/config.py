@@ -91,6 +91,7 @@ class PolicyConfig:
     # starts; evaluation makes its envs with them, so the policy acts in the physics it saw
     data_gaze: bool = True
     data_ik_feedback: str = "split"
+    data_prop_contacts: str = "soft"  # runs from before the option were trained on soft contacts
     vocabulary: tuple[str, ...] = ()  # DP-Lang's words, fixed from the training instructions
     # a diagnostic, never a method (agents/policy/privileged.py): s_t gets the carried object's
     # position, read from the simulator. Runs from before this option have none.

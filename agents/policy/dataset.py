@@ -61,8 +61,9 @@ def word_ids(instruction: str, vocab: tuple[str, ...]) -> np.ndarray:
 
 
 def collection_env(f: h5py.File) -> dict:
-    """The gaze and IK-feedback settings a demo file was collected with (its env_args); files
-    from before they existed were collected without gaze, with IK from the measured joints."""
+    """The gaze, IK-feedback and contact settings a demo file was collected with (its
+    env_args); files from before they existed were collected without gaze, with IK from the
+    measured joints and MuJoCo's default (soft) contacts."""
     try:
         kwargs = json.loads(f["data"].attrs["env_args"]).get("env_kwargs", {})
     except (KeyError, ValueError):
@@ -70,6 +71,7 @@ def collection_env(f: h5py.File) -> dict:
     return {
         "gaze": bool(kwargs.get("gaze", False)),
         "ik_feedback": str(kwargs.get("ik_feedback", "measured")),
+        "prop_contacts": str(kwargs.get("prop_contacts", "soft")),
     }
 
 
@@ -100,7 +102,7 @@ class PolicyDemos:
     goal: np.ndarray  # (D, 3, S, S) uint8
     instruction: list[str]  # (D,)
     image_px: int  # R, the side of the data's images [px]
-    env: dict  # the env settings of the collection: {"gaze", "ik_feedback"}
+    env: dict  # the env settings of the collection: {"gaze", "ik_feedback", "prop_contacts"}
     task: list[str]  # (D,)
     seed: np.ndarray  # (D,) int64
 

@@ -38,6 +38,7 @@ def resolve_config(cfg: PolicyConfig, demos) -> PolicyConfig:
         data_image_size=demos.image_px,
         data_gaze=demos.env["gaze"],
         data_ik_feedback=demos.env["ik_feedback"],
+        data_prop_contacts=demos.env["prop_contacts"],
     )
 
 

@@ -75,7 +75,15 @@ def register(subparsers) -> None:
         default="split",
         help="whole-body IK from commanded base and measured arm (split, default) or from "
         "every measured joint; --no-gaze --ik-feedback measured --cameras "
-        "head_fixed,hand_camera collects the flow studies' data of results/",
+        "head_fixed,hand_camera --prop-contacts soft collects the flow studies' data of results/",
+    )
+    p.add_argument(
+        "--prop-contacts",
+        choices=("firm", "soft"),
+        default="firm",
+        help="light loose props' contacts: stiffening with depth, so that a squeeze cannot press "
+        "one into the table (firm, default), or MuJoCo's defaults (soft: the data of results/ "
+        "made before this option)",
     )
     p.add_argument(
         "--post-success-steps", type=non_negative_int, default=0, help="steps kept after success"
@@ -136,6 +144,7 @@ def run(args) -> int:
         compression=args.compression,
         gaze=not args.no_gaze,
         ik_feedback=args.ik_feedback,
+        prop_contacts=args.prop_contacts,
     )
     for name in names:
         check_resumable(out, name, args.seed_start, args.shard, config)

@@ -22,8 +22,9 @@ class CollectConfig:
     valid_fraction, test_fraction: split sizes; the highest seeds go to test, the ones before
         them to valid (at least one each once a file has 3 demos).
     max_attempts_factor: give up on a task after this many attempts per demo asked for.
-    gaze, ik_feedback: the env's head gaze control and IK feedback (faf_sim.envs.base_env);
-        `gaze=False, ik_feedback="measured"` collects with the physics of the flow studies.
+    gaze, ik_feedback, prop_contacts: the env's head gaze control, IK feedback and light props'
+        contacts (faf_sim.envs.base_env); `gaze=False, ik_feedback="measured",
+        prop_contacts="soft"` collects with the physics of the flow studies.
     """
 
     record: RecordConfig = field(default_factory=RecordConfig)
@@ -34,6 +35,7 @@ class CollectConfig:
     max_attempts_factor: float = 3.0
     gaze: bool = True
     ik_feedback: str = "split"
+    prop_contacts: str = "firm"
 
     def __post_init__(self):
         if self.compression not in ("gzip", "lzf", "none"):
@@ -44,6 +46,7 @@ class CollectConfig:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> CollectConfig:
+        d = {"prop_contacts": "soft", **d}  # files from before the option had soft contacts
         rec = dict(d["record"])
         rec["track"] = TrackConfig(**rec["track"])
         rec["cameras"] = tuple(rec["cameras"])
@@ -57,6 +60,7 @@ def env_kwargs(config: CollectConfig) -> dict[str, Any]:
         "image_size": config.record.image_size,
         "gaze": config.gaze,
         "ik_feedback": config.ik_feedback,
+        "prop_contacts": config.prop_contacts,
     }
 
 

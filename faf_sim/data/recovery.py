@@ -207,11 +207,15 @@ def recovery_env_args(task: str, collect, request, config: RecoveryConfig) -> di
 
 
 def recovery_collect_config(source_kwargs: dict, config: RecoveryConfig):
-    """The CollectConfig of a recovery file: the policy's data's gaze and IK feedback."""
+    """The CollectConfig of a recovery file: the policy's data's gaze, IK feedback and
+    contacts."""
     from faf_sim.data.config import CollectConfig
 
     return CollectConfig(
-        record=config.record, gaze=source_kwargs["gaze"], ik_feedback=source_kwargs["ik_feedback"]
+        record=config.record,
+        gaze=source_kwargs["gaze"],
+        ik_feedback=source_kwargs["ik_feedback"],
+        prop_contacts=source_kwargs["prop_contacts"],
     )
 
 

@@ -23,6 +23,7 @@ from faf_sim.envs.state_case import StateCase
 from faf_sim.robot import constants as C
 from faf_sim.robot.state import RobotIndex
 from faf_sim.scene.assets import asset_path
+from faf_sim.scene.contacts import PROP_CONTACTS, apply_prop_contacts
 
 OBS_MODES = ("state", "rgb", "rgbd")
 CONTROL_MODES = ("ee_pose", "joint")
@@ -84,8 +85,13 @@ class FafEnv(gym.Env):
     `ik_feedback="split"` (default): whole-body IK takes the base from the commanded joints and
     the arm from the measured ones, so a target a few cm into a surface keeps the hand at the
     contact with bounded base motion; `"measured"`: every joint from its measured position.
-    `gaze=False, ik_feedback="measured"` is the physics of the flow studies in results/
-    (data collected before either existed), bit for bit.
+    `gaze=False, ik_feedback="measured", prop_contacts="soft"` is the physics of the flow
+    studies in results/ (data collected before these options existed), bit for bit.
+
+    ## Contacts
+    `prop_contacts="firm"` (default): the light loose props' contacts stiffen with depth, so a
+    squeeze cannot press one centimetres into the table (faf_sim/scene/contacts.py);
+    `"soft"`: MuJoCo's defaults, the physics of the data in results/ made before the option.
 
     ## Timing
     Policy at 10 Hz, physics at 500 Hz (50 substeps). Rewards are sparse: 1 on success.
@@ -123,6 +129,7 @@ class FafEnv(gym.Env):
         terminate_on_success: bool = True,
         gaze: bool = True,
         ik_feedback: str = "split",
+        prop_contacts: str = "firm",
     ):
         if obs_mode not in OBS_MODES:
             raise ValueError(f"obs_mode {obs_mode!r} not in {OBS_MODES}")
@@ -130,6 +137,8 @@ class FafEnv(gym.Env):
             raise ValueError(f"control_mode {control_mode!r} not in {CONTROL_MODES}")
         if ik_feedback not in IK_FEEDBACK:
             raise ValueError(f"ik_feedback {ik_feedback!r} not in {IK_FEEDBACK}")
+        if prop_contacts not in PROP_CONTACTS:
+            raise ValueError(f"prop_contacts {prop_contacts!r} not in {PROP_CONTACTS}")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode {render_mode!r} not in {self.metadata['render_modes']}")
         for camera in cameras:
@@ -145,8 +154,10 @@ class FafEnv(gym.Env):
         self.terminate_on_success = terminate_on_success
         self.gaze = bool(gaze)
         self.ik_feedback = ik_feedback
+        self.prop_contacts = prop_contacts
 
         self.model = self._compile()
+        apply_prop_contacts(self.model, prop_contacts)
         make_fast(self.model)
         self.data = mujoco.MjData(self.model)
         self.robot = RobotIndex.from_model(self.model)

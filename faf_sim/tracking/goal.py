@@ -35,6 +35,7 @@ def _twin(env):
             image_size=env.image_size,
             gaze=env.gaze,
             ik_feedback=env.ik_feedback,
+            prop_contacts=env.prop_contacts,
         )
         twin = type(env)(**kwargs)
         _TWINS[env] = twin
@@ -135,7 +136,7 @@ class GoalCache:
     """Goals kept on disk (`reset(options={"goal": True, "goal_cache": DIR})`), so that methods
     evaluated on the same seeds run each expert twin once: one `.npz` per goal, named by the
     SHA-256 of everything the goal depends on (the task, seed, the env's exact state after
-    reset, its image size, gaze and IK settings, the recording config, the step limit, the
+    reset, its image size, gaze, IK and contact settings, the recording config, the step limit, the
     MuJoCo version and the source of everything that makes an expert episode: the envs,
     control, tracking, robot, scene and camera code, the tasks and the assets). Writes are
     atomic; an unreadable entry is recomputed."""
@@ -159,6 +160,7 @@ class GoalCache:
             "image_size": env.image_size,
             "gaze": env.gaze,
             "ik_feedback": env.ik_feedback,
+            "prop_contacts": env.prop_contacts,
             "config": dataclasses.asdict(config),
             "max_steps": max_steps,
             "mujoco": mujoco.__version__,
