@@ -100,6 +100,12 @@ def test_expert_report_schema_and_successes(expert_report):
         assert e["success_step"] == e["steps"] < 100  # terminated on success
     assert expert_report["seeds"] == [0, 1]
     assert expert_report["shard"] == {"index": 0, "count": 1}
+    # the env defaults, recorded: the episodes' physics
+    assert expert_report["env_physics"] == {
+        "gaze": True,
+        "ik_feedback": "split",
+        "prop_contacts": "firm",
+    }
 
 
 def test_random_report_schema(tmp_path):

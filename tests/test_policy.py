@@ -556,6 +556,7 @@ def test_eval_of_a_tiny_run_writes_a_well_formed_report(policy_data, tmp_path):
     report = json.loads(report_path.read_text())
     assert report["policy"] == "oracle" and report["label"] == "oracle@step2"
     assert report["runs"]["policy"]["step"] == 2 and "software" in report
+    assert report["env_physics"]["prop_contacts"] == "soft"  # its data records none: older
     # the threads per worker it resolved (cores / workers), not None as --threads was
     assert report["args"]["threads"] is None and report["threads"] == max(1, os.cpu_count() or 1)
     (episode,) = report["episodes"]

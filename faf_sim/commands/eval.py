@@ -113,8 +113,9 @@ def register(subparsers) -> None:
 
 
 def policy_request(args: argparse.Namespace):
-    """The policy to run and, for a learned one, what its runs are (checked before any episode
-    runs: a missing run, a run of the wrong kind or of another conditioning is refused)."""
+    """The policy to run, for a learned one what its runs are (checked before any episode runs:
+    a missing run, a run of the wrong kind or of another conditioning is refused), and the env
+    physics its episodes run with."""
     import os
 
     from faf_sim.eval.rollout import LEARNED_POLICIES, PolicyRequest
@@ -126,7 +127,7 @@ def policy_request(args: argparse.Namespace):
                 f"--policy {args.policy} takes no --policy-run, --flow-run, --ode-steps, "
                 "--execute or --noise-scale"
             )
-        return PolicyRequest(args.policy), None
+        return PolicyRequest(args.policy), None, env_physics()
     if not args.policy_run:
         raise UserError(f"--policy {args.policy} needs --policy-run RUN (faf-sim train-policy)")
     require_run_dir(args.policy_run, "--policy-run")
@@ -159,7 +160,24 @@ def policy_request(args: argparse.Namespace):
     runs = {"policy": run_summary(args.policy_run)}
     if args.flow_run:
         runs["flow"] = run_summary(args.flow_run)
-    return request, runs
+    physics = env_physics(
+        gaze=cfg.data_gaze, ik_feedback=cfg.data_ik_feedback, prop_contacts=cfg.data_prop_contacts
+    )
+    return request, runs, physics
+
+
+def env_physics(**given) -> dict[str, Any]:
+    """The env settings the episodes run with: a learned policy's come from its training data,
+    a scripted one's are the env's defaults (faf_sim.envs.base_env.FafEnv)."""
+    import inspect
+
+    from faf_sim.envs.base_env import FafEnv
+
+    params = inspect.signature(FafEnv.__init__).parameters
+    return {key: given.get(key, params[key].default) for key in PHYSICS_KEYS}
+
+
+PHYSICS_KEYS = ("gaze", "ik_feedback", "prop_contacts")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -169,7 +187,7 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.eval.tables import order_tasks, success_table
 
     names = order_tasks(args.tasks)
-    request, runs = policy_request(args)
+    request, runs, physics = policy_request(args)
     index, count = args.shard
     all_seeds = [args.seed_start + i for i in range(args.episodes)]
     seeds = [s for i, s in enumerate(all_seeds) if i % count == index]
@@ -207,6 +225,7 @@ def run(args: argparse.Namespace) -> int:
         "args": {k: v for k, v in vars(args).items() if k != "func"},
         "video_dir": video_dir,
         "runs": runs,
+        "env_physics": physics,  # gaze, IK feedback and prop contacts of the episodes' envs
         "episodes": episodes,
     }
     out = Path(args.json)
