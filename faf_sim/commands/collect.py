@@ -81,9 +81,9 @@ def register(subparsers) -> None:
         "--prop-contacts",
         choices=("firm", "soft"),
         default="firm",
-        help="light loose props' contacts: stiffening with depth, so that a squeeze cannot press "
-        "one into the table (firm, default), or MuJoCo's defaults (soft: the data of results/ "
-        "made before this option)",
+        help="contacts of the loose props under 0.5 kg: the finger pads' 4 ms time constant, so "
+        "that a hand cannot press one into the table (firm, default), or MuJoCo's defaults "
+        "(soft: the data of results/ made before this option)",
     )
     p.add_argument(
         "--post-success-steps", type=non_negative_int, default=0, help="steps kept after success"

@@ -89,9 +89,10 @@ class FafEnv(gym.Env):
     studies in results/ (data collected before these options existed), bit for bit.
 
     ## Contacts
-    `prop_contacts="firm"` (default): the light loose props' contacts stiffen with depth, so a
-    squeeze cannot press one centimetres into the table (faf_sim/scene/contacts.py);
-    `"soft"`: MuJoCo's defaults, the physics of the data in results/ made before the option.
+    `prop_contacts="firm"` (default): the loose props under 0.5 kg take the finger pads' 4 ms
+    contact time constant, so a hand cannot press one centimetres into the table
+    (faf_sim/scene/contacts.py); `"soft"`: MuJoCo's defaults, the physics of the data in
+    results/ made before the option.
 
     ## Timing
     Policy at 10 Hz, physics at 500 Hz (50 substeps). Rewards are sparse: 1 on success.
