@@ -19,6 +19,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 STAGE=${STAGE:-all}
 DATA=${DATA:-data}          # the demos: 30 per task, seeds from 0, gaze on, head camera stored
+PROP_CONTACTS=${PROP_CONTACTS:-firm}  # soft: MuJoCo's default contacts, the committed tables' data
 RUNS=${RUNS:-runs}
 OUT=${OUT:-results/closed_loop}
 WORKERS=${WORKERS:-2}
@@ -29,7 +30,8 @@ REPORT_SEEDS="--episodes $EPISODES --seed-start 1000"   # disjoint from the demo
 SNAPSHOT_EPISODES=${SNAPSHOT_EPISODES:-3}   # the snapshots on seeds 1000-1002
 
 if [[ $STAGE == all || $STAGE == data ]]; then
-  faf-sim collect --tasks all --episodes 30 --out "$DATA" --workers "$WORKERS"
+  faf-sim collect --tasks all --episodes 30 --out "$DATA" --workers "$WORKERS" \
+    --prop-contacts "$PROP_CONTACTS"
 fi
 
 wants() {  # METHOD...: whether METHODS names one of them
