@@ -108,6 +108,22 @@ def test_expert_report_schema_and_successes(expert_report):
     }
 
 
+def test_prop_contacts_override_makes_the_episodes_envs_and_is_recorded(tmp_path):
+    """--prop-contacts soft: the physics of results/ made before the firm contacts, e.g. to
+    reproduce results/expert_random/'s expert row at a later commit."""
+    from faf_sim.eval.rollout import EpisodeRunner, PolicyRequest
+
+    report = eval_json(tmp_path, "--policy", "expert", "--episodes", "1", "--prop-contacts", "soft")
+    assert report["env_physics"]["prop_contacts"] == "soft"
+    for request, made in (
+        (PolicyRequest("expert", prop_contacts="soft"), "soft"),
+        ("expert", "firm"),
+    ):
+        runner = EpisodeRunner(request)
+        assert runner.env("BinPicking").unwrapped.prop_contacts == made
+        runner.close()
+
+
 def test_random_report_schema(tmp_path):
     report = eval_json(tmp_path, "--policy", "random", "--episodes", "2", "--seed-start", "5")
     check_schema(report, "random", 2)

@@ -82,6 +82,14 @@ def register(subparsers) -> None:
         "noise's mean, a deterministic chunk near the distribution's mode",
     )
     p.add_argument(
+        "--prop-contacts",
+        choices=("firm", "soft"),
+        default=None,
+        help="the light props' contacts of the episodes' envs (faf_sim/scene/contacts.py; "
+        "default: a learned policy's training data's, the env default firm for expert and "
+        "random); soft is the physics of results/ made before the firm contacts",
+    )
+    p.add_argument(
         "--tasks", type=task_list, default="all", help='"all" (the 13 benchmark tasks) or Name,Name'
     )
     p.add_argument("--episodes", type=positive_int, default=20, help="episodes per task")
@@ -127,7 +135,8 @@ def policy_request(args: argparse.Namespace):
                 f"--policy {args.policy} takes no --policy-run, --flow-run, --ode-steps, "
                 "--execute or --noise-scale"
             )
-        return PolicyRequest(args.policy), None, env_physics()
+        request = PolicyRequest(args.policy, prop_contacts=args.prop_contacts)
+        return request, None, env_physics(**physics_override(args))
     if not args.policy_run:
         raise UserError(f"--policy {args.policy} needs --policy-run RUN (faf-sim train-policy)")
     require_run_dir(args.policy_run, "--policy-run")
@@ -156,14 +165,21 @@ def policy_request(args: argparse.Namespace):
         args.ode_steps,
         args.execute,
         args.noise_scale,
+        args.prop_contacts,
     )
     runs = {"policy": run_summary(args.policy_run)}
     if args.flow_run:
         runs["flow"] = run_summary(args.flow_run)
-    physics = env_physics(
-        gaze=cfg.data_gaze, ik_feedback=cfg.data_ik_feedback, prop_contacts=cfg.data_prop_contacts
-    )
-    return request, runs, physics
+    trained = {
+        "gaze": cfg.data_gaze,
+        "ik_feedback": cfg.data_ik_feedback,
+        "prop_contacts": cfg.data_prop_contacts,
+    }
+    return request, runs, env_physics(**{**trained, **physics_override(args)})
+
+
+def physics_override(args: argparse.Namespace) -> dict[str, Any]:
+    return {} if args.prop_contacts is None else {"prop_contacts": args.prop_contacts}
 
 
 def env_physics(**given) -> dict[str, Any]:

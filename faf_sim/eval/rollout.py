@@ -83,6 +83,9 @@ class PolicyRequest:
     ode_steps: int | None = None  # Euler steps per action chunk (None: the policy run's config)
     execute: int | None = None  # actions of a chunk executed per call (None: the run's config)
     noise_scale: float | None = None  # scale of the ODE's starting noise (None: the run's, 1)
+    # the light props' contacts of the envs (None: the policy's own: a learned one's training
+    # data's, the env default for scripted ones)
+    prop_contacts: str | None = None
 
 
 def _learned(request: PolicyRequest) -> PolicySource:
@@ -228,7 +231,11 @@ class EpisodeRunner:
     """
 
     def __init__(self, policy: str | PolicyRequest, video_dir: str | Path | None = None):
-        self.policy = load_policy(policy)
+        request = policy if isinstance(policy, PolicyRequest) else PolicyRequest(policy)
+        self.policy = load_policy(request)
+        self.env_overrides = (
+            {} if request.prop_contacts is None else {"prop_contacts": request.prop_contacts}
+        )
         self.video_dir = None if video_dir is None else Path(video_dir)
         self._envs: dict[str, Any] = {}
 
@@ -239,7 +246,7 @@ class EpisodeRunner:
             import faf_sim  # noqa: F401  (registers the tasks)
             from faf_sim.registry import env_id
 
-            kwargs = dict(self.policy.env_kwargs())
+            kwargs = {**self.policy.env_kwargs(), **self.env_overrides}
             if self.video_dir is not None:
                 kwargs.update(render_mode="rgb_array", render_camera=VIDEO_CAMERA)
             self._envs[task] = gym.make(env_id(task), **kwargs)
