@@ -36,6 +36,7 @@ MISTAKES = [
     ("collect --tasks NoSuchTask --out {new}", "unknown task 'NoSuchTask'; known tasks: "),
     ("collect --episodes 0 --out {new}", "argument --episodes: 0 is not >= 1"),
     ("collect --episodes -3 --out {new}", "argument --episodes: -3 is not >= 1"),
+    ("collect --prop-contacts stiff --out {new}", "argument --prop-contacts: invalid choice"),
     ("collect --episodes x --out {new}", "'x' is not an integer"),
     ("collect --workers 0 --out {new}", "argument --workers: 0 is not >= 1"),
     ("collect --action-noise -0.01 --out {new}", "argument --action-noise: -0.01 is not >= 0"),
@@ -183,6 +184,7 @@ MISTAKES = [
     ("eval --policy expert --noise-scale 0 --json {new}.json", "--execute or --noise-scale"),
     ("eval --policy oracle --noise-scale -1 --json {new}.json", "--noise-scale: -1 is not >= 0"),
     ("eval --policy oracle --execute 0 --json {new}.json", "argument --execute: 0 is not >="),
+    ("eval --policy expert --prop-contacts hard --json {new}.json", "--prop-contacts: invalid"),
     (
         "eval --policy oracle --policy-run {policy_run} --execute 17 --json {new}.json",
         "--execute 17: more than the 16 actions of a chunk",
