@@ -8,8 +8,9 @@
 # scripts/contact_probe.py on the experts' seeds 0-29 and six policy episodes with and without
 # it; the demos collected again with it; the cpu preset's flow policy trained on them and its
 # Oracle scored on the validation seeds 2000+, paired with the soft-contact run's episodes
-# (results/closed_loop/noise_scale/episodes/scale1@step1800_*), with both runs' grasps; the
-# experts' success table on seeds 1000-1049 again.
+# (results/closed_loop/noise_scale/episodes/scale1@step1800_*) and with the soft run itself
+# evaluated in firm physics (eval --prop-contacts firm), with both runs' grasps; the experts'
+# success table on seeds 1000-1049 again, with each contact model.
 #
 # The firm contacts stay whatever the policy does: they are judged by the physics (how far a
 # squeeze presses a prop in), not by success. The reading, fixed before scoring: the committed
@@ -17,7 +18,7 @@
 # run's Oracle succeeds within 5 of the soft run's 25 of 65 validation episodes; otherwise
 # their rows must be made again on firm data before they are quoted as the default's.
 #
-#   bash scripts/policy_prop_contacts.sh              # all of it (~75 min on a 2-core machine)
+#   bash scripts/policy_prop_contacts.sh              # all of it (~100 min on a 2-core machine)
 #   STAGE=eval bash scripts/policy_prop_contacts.sh   # only the validation evaluations
 #
 # Every step resumes: the collection and the training from their --out, the evals one JSON per
@@ -61,6 +62,9 @@ if [[ $STAGE == all || $STAGE == eval ]]; then  # the last checkpoint, validatio
   for t in $BENCHMARK_TASKS; do
     eval_row oracle "firm@step1800" "$RUN" 2000 "$VALID_EPISODES" "$t"
   done
+  for t in $BENCHMARK_TASKS; do  # the soft run itself in firm physics: the contacts alone
+    eval_row oracle "soft-run@firm" "$SOFT_RUN" 2000 "$VALID_EPISODES" "$t" --prop-contacts firm
+  done
 fi
 
 if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the carrying episodes close the hand
@@ -73,13 +77,17 @@ fi
 
 if [[ $STAGE == all || $STAGE == table ]]; then  # paired on the same episodes
   faf-sim eval-table "$BASE"/episodes/scale1@step1800_*.json \
-    "$OUT"/episodes/firm@step1800_*.json --json "$OUT/validation.json"
+    "$OUT"/episodes/firm@step1800_*.json "$OUT"/episodes/soft-run@firm_*.json \
+    --json "$OUT/validation.json"
   python scripts/grasp_table.py "soft contacts=$OUT/grasp_soft.json" \
     "firm contacts=$OUT/grasp_firm.json" "scripted expert (firm)=$OUT/grasp_expert.json" \
     > "$OUT/grasps.md"
 fi
 
-if [[ $STAGE == all || $STAGE == experts ]]; then  # results/expert_random/'s row, firm contacts
-  [[ -f $OUT/expert_firm.json ]] || faf-sim eval --policy expert --tasks all --episodes 50 \
-    --seed-start 1000 --workers "$WORKERS" --json "$OUT/expert_firm.json"
+if [[ $STAGE == all || $STAGE == experts ]]; then  # results/expert_random/'s row, today's physics
+  for contacts in firm soft; do
+    [[ -f $OUT/expert_$contacts.json ]] || faf-sim eval --policy expert --tasks all \
+      --episodes 50 --seed-start 1000 --workers "$WORKERS" --prop-contacts "$contacts" \
+      --json "$OUT/expert_$contacts.json"
+  done
 fi
