@@ -26,48 +26,39 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-STIFF_SOLREF = (0.004, 1.0)  # the pads' (assets/hsr/hsr.xml): 2 timesteps, critical damping
+# FIRM_SOLREF: the pads' solref (2 timesteps, critical damping); FIRM_SOLMIX: the `*_mix`
+# variants' weight, so that the prop's parameters win the pair's average
+from faf_sim.scene.contacts import (
+    FIRM_SOLMIX,
+    FIRM_SOLREF,
+    apply_prop_contacts,
+    free_bodies,
+    light_free_bodies,
+)
 
-
-def free_bodies(model) -> set[int]:
-    """The bodies on a free joint (the props that lie loose in the scene)."""
-    import mujoco
-
-    return {
-        int(model.jnt_bodyid[j])
-        for j in range(model.njnt)
-        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE
-    }
-
-
-LIGHT_KG = 0.5  # `light_props`: the props whose weight a squeeze can press most deeply
-DEEP_SOLIMP = (0.9, 0.99, 0.004, 0.5, 2.0)  # `deep_mix`: today's up to 1 mm, stiffer below
-SOLMIX = 1000.0  # `*_mix`: the prop's parameters win the average; priority and friction stay
+DEEP_SOLIMP = (0.9, 0.99, 0.004, 0.5, 2.0)  # `deep_mix`: 0.9 at contact, 0.99 from 4 mm
 
 
 def stiffen(model, which: str) -> None:
-    if which == "firm":  # the project's default since the probes: faf_sim/scene/contacts.py
-        from faf_sim.scene.contacts import apply_prop_contacts
-
+    if which in ("firm", "stiff_mix"):  # the probe that became the env default (contacts.py)
         apply_prop_contacts(model, "firm")
         return
-    if which in ("stiff_mix", "stiff8_mix", "deep_mix"):
-        loose = free_bodies(model)
-        if which != "deep_mix":
-            loose = {b for b in loose if model.body_subtreemass[b] < LIGHT_KG}
+    if which in ("stiff8_mix", "deep_mix"):
+        loose = free_bodies(model) if which == "deep_mix" else light_free_bodies(model)
         for g in range(model.ngeom):
             if int(model.geom_bodyid[g]) in loose:
-                model.geom_solmix[g] = SOLMIX
-                if which == "stiff_mix":
-                    model.geom_solref[g] = STIFF_SOLREF
-                elif which == "stiff8_mix":
+                model.geom_solmix[g] = FIRM_SOLMIX
+                if which == "stiff8_mix":
                     model.geom_solref[g] = (0.008, 1.0)
                 else:
                     model.geom_solimp[g] = DEEP_SOLIMP
         return
-    loose = free_bodies(model) if which in ("props", "props_over_pads", "light_props") else set()
     if which == "light_props":
-        loose = {b for b in loose if model.body_subtreemass[b] < LIGHT_KG}
+        loose = light_free_bodies(model)
+    elif which in ("props", "props_over_pads"):
+        loose = free_bodies(model)
+    else:
+        loose = set()
     over_pads = which in ("props_over_pads", "light_props")
     for g in range(model.ngeom):
         if over_pads and model.geom_priority[g] == 1 and int(model.geom_bodyid[g]) not in loose:
@@ -75,12 +66,12 @@ def stiffen(model, which: str) -> None:
     for g in range(model.ngeom):
         if int(model.geom_bodyid[g]) in loose:
             model.geom_priority[g] = 1
-            model.geom_solref[g] = STIFF_SOLREF
+            model.geom_solref[g] = FIRM_SOLREF
         elif which == "all" and model.geom_priority[g] == 0:
-            model.geom_solref[g] = STIFF_SOLREF
+            model.geom_solref[g] = FIRM_SOLREF
         elif which == "table_top" and model.geom(g).name == "table_top":
             model.geom_priority[g] = 2
-            model.geom_solref[g] = STIFF_SOLREF
+            model.geom_solref[g] = FIRM_SOLREF
 
 
 STIFFEN = (

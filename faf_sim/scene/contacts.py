@@ -30,14 +30,18 @@ FIRM_SOLREF = (0.004, 1.0)  # time constant [s], damping ratio: the pads' (asset
 FIRM_SOLMIX = 1000.0  # the prop's weight in the pair's average of solref / solimp
 
 
-def light_free_bodies(model: mujoco.MjModel) -> set[int]:
-    """The bodies on a free joint whose subtree weighs less than LIGHT_PROP_KG."""
+def free_bodies(model: mujoco.MjModel) -> set[int]:
+    """The bodies on a free joint (the props that lie loose in the scene)."""
     return {
         int(model.jnt_bodyid[j])
         for j in range(model.njnt)
         if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE
-        and model.body_subtreemass[model.jnt_bodyid[j]] < LIGHT_PROP_KG
     }
+
+
+def light_free_bodies(model: mujoco.MjModel) -> set[int]:
+    """The bodies on a free joint whose subtree weighs less than LIGHT_PROP_KG."""
+    return {b for b in free_bodies(model) if model.body_subtreemass[b] < LIGHT_PROP_KG}
 
 
 def apply_prop_contacts(model: mujoco.MjModel, mode: str) -> None:
