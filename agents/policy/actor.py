@@ -261,9 +261,7 @@ class LearnedPolicy:
             "obs_mode": "rgb",
             "cameras": tuple(cfg.model.cameras),
             "image_size": cfg.data_image_size,
-            "gaze": cfg.data_gaze,
-            "ik_feedback": cfg.data_ik_feedback,
-            "prop_contacts": cfg.data_prop_contacts,
+            **cfg.data_physics(),
         }
 
     def reset_options(self) -> dict:

@@ -124,6 +124,15 @@ class PolicyConfig:
         """Size of the policy state s_t: the robot's, and the privileged object's if any."""
         return STATE_DIM + (PRIVILEGED_DIM if self.privileged_object else 0)
 
+    def data_physics(self) -> dict:
+        """The env settings of the training data (faf_sim.envs.base_env kwargs): what the
+        policy's evaluation envs are made with."""
+        return {
+            "gaze": self.data_gaze,
+            "ik_feedback": self.data_ik_feedback,
+            "prop_contacts": self.data_prop_contacts,
+        }
+
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 

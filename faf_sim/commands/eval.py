@@ -170,12 +170,7 @@ def policy_request(args: argparse.Namespace):
     runs = {"policy": run_summary(args.policy_run)}
     if args.flow_run:
         runs["flow"] = run_summary(args.flow_run)
-    trained = {
-        "gaze": cfg.data_gaze,
-        "ik_feedback": cfg.data_ik_feedback,
-        "prop_contacts": cfg.data_prop_contacts,
-    }
-    return request, runs, env_physics(**{**trained, **physics_override(args)})
+    return request, runs, env_physics(**{**cfg.data_physics(), **physics_override(args)})
 
 
 def physics_override(args: argparse.Namespace) -> dict[str, Any]:
