@@ -73,3 +73,22 @@ def test_video_strip_picks_its_frames_from_the_span():
     assert picked((2, 6)) == [2, 4, 6]
     assert picked(None) == [0, 4, 9]  # 4.5 rounds to even
     assert picked((4, 50)) == [4, 6, 9]  # clipped to the last frame; 6.5 rounds to even
+
+
+def test_grasp_neighbours_measures_bearing_from_the_finger_line():
+    """scripts/grasp_neighbours.py: the fingers close along the hand's y axis, so a neighbour
+    straight along it is at 0 deg (either side), one along the hand's x axis at 90 deg; and
+    the BussingTable episode it names has its target and only on-table neighbours."""
+    from run_helpers import load_script
+
+    neighbours = load_script("grasp_neighbours")
+    yaw = 0.3  # the grasp yaw: the hand's x axis in the world
+    along_fingers = np.array([-np.sin(yaw), np.cos(yaw)])
+    along_x = np.array([np.cos(yaw), np.sin(yaw)])
+    assert neighbours.bearing_from_finger_line_deg(0.1 * along_fingers, yaw) < 1e-6
+    assert neighbours.bearing_from_finger_line_deg(-0.1 * along_fingers, yaw) < 1e-6
+    assert abs(neighbours.bearing_from_finger_line_deg(0.1 * along_x, yaw) - 90.0) < 1e-6
+    row = neighbours.episode("BussingTable", 1023)
+    assert row["target"] == "block" and row["yaw_freedom_deg"] == 90.0
+    assert len(row["neighbours"]) == 2  # three objects on the table, the others parked
+    assert row["neighbours"][0]["object"] == "can"
