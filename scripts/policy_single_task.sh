@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# One task per policy (results/closed_loop/single_task/).
+#
+# The cpu preset's 13-task policy sees each demo sample about twice in its 1800 steps (batch 64,
+# ~54k samples), and the five carrying tasks stay at 0-3 of 100 report episodes whatever else
+# was changed. Is that the passes over the demos? The same preset trained on one carrying task's
+# 30 demos for the same 1800 steps sees each of its samples about 28 times. Two such runs
+# (BinPicking, PutFruitOnPlate: the two carrying tasks with the widest place targets), each as
+# the Oracle on its own task's validation seeds 2000-2019 at steps 600, 1200 and 1800, paired
+# with the 13-task run of the same data (results/prop_contacts/, runs/policy_flow_firm) on the
+# same episodes, and the grasps of both at step 1800; offline (scripts/chunk_at_close.py, no env),
+# how far each run's chunk puts the close from the expert's on the training demos and on the
+# validation seeds' demos. Data: the default collect (firm contacts).
+#
+# The reading, fixed before scoring: the passes per task limit the picks if a single-task run's
+# last checkpoint succeeds in at least 5 more of its task's 20 episodes than the 13-task run;
+# then a user trains a carrying task on its own (or the 13-task preset about 13 times longer).
+# Otherwise the picks fail for another reason than the passes at this preset's scale.
+#
+#   bash scripts/policy_single_task.sh               # all of it (~2 h on a 2-core machine)
+#   STAGE=eval bash scripts/policy_single_task.sh    # only the evaluations
+#
+# The two trainings run side by side at one thread each (two 1-thread jobs share 2 cores well).
+# Every step resumes: the trainings from their --out, the evals one JSON per row and task.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+STAGE=${STAGE:-all}
+DATA=${DATA:-data_firm}                 # faf-sim collect --tasks all --episodes 30 --out data_firm/
+RUNS=${RUNS:-runs}
+OUT=${OUT:-results/closed_loop/single_task}
+WORKERS=${WORKERS:-2}
+EVAL_THREADS=${EVAL_THREADS:-1}         # torch threads per eval worker: episodes replay at one count
+VALID_EPISODES=${VALID_EPISODES:-20}    # per task and row, seeds 2000..
+MULTI_RUN=${MULTI_RUN:-$RUNS/policy_flow_firm}  # the 13-task cpu preset on the same data
+DATA_VAL=${DATA_VAL:-data_firm_val}    # the same tasks' expert demos on the validation seeds
+TASKS=${TASKS:-"BinPicking PutFruitOnPlate"}
+source scripts/study_eval.sh
+mkdir -p "$OUT/episodes"
+
+if [[ $STAGE == all || $STAGE == train ]]; then
+  for t in $TASKS; do
+    faf-sim train-policy --cond flow --data "$DATA" --tasks "$t" --preset cpu \
+      --snapshot-steps 600,1200 --out "$RUNS/policy_single_$t" --threads 1 --no-progress &
+  done
+  wait
+fi
+
+if [[ $STAGE == all || $STAGE == eval ]]; then  # validation seeds; the snapshots and the last
+  for t in $TASKS; do
+    run="$RUNS/policy_single_$t"
+    eval_row oracle "single@step1800" "$run" 2000 "$VALID_EPISODES" "$t"
+    eval_row oracle "13-task@step1800" "$MULTI_RUN" 2000 "$VALID_EPISODES" "$t"
+    for step in 600 1200; do
+      eval_row oracle "single@step$step" "$run/snapshots/policy_single_${t}_step$step" 2000 \
+        "$VALID_EPISODES" "$t"
+    done
+  done
+fi
+
+if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the hand closes, both runs, step 1800
+  last=$((2000 + VALID_EPISODES - 1))
+  for t in $TASKS; do
+    [[ -f $OUT/grasp_single_$t.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
+      --policy-run "$RUNS/policy_single_$t" --tasks "$t" --seeds "2000-$last" \
+      --goal-cache "$RUNS/goals" --json "$OUT/grasp_single_$t.json" &
+    [[ -f $OUT/grasp_13-task_$t.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
+      --policy-run "$MULTI_RUN" --tasks "$t" --seeds "2000-$last" \
+      --goal-cache "$RUNS/goals" --json "$OUT/grasp_13-task_$t.json" &
+    wait
+  done
+fi
+
+if [[ $STAGE == all || $STAGE == offline ]]; then  # the chunk at each demo's close, no env
+  tasks=$(echo $TASKS | tr ' ' ,)
+  faf-sim collect --tasks "$tasks" --episodes "$VALID_EPISODES" --seed-start 2000 \
+    --out "$DATA_VAL" --workers "$WORKERS"
+  for t in $TASKS; do
+    for split in train:"$DATA" valid:"$DATA_VAL"; do
+      name=${split%%:*}
+      [[ -f $OUT/chunk_single_${t}_$name.json ]] || python scripts/chunk_at_close.py \
+        --policy-run "$RUNS/policy_single_$t" --data "${split#*:}" --tasks "$t" --threads 2 \
+        --json "$OUT/chunk_single_${t}_$name.json"
+      [[ -f $OUT/chunk_13-task_${t}_$name.json ]] || python scripts/chunk_at_close.py \
+        --policy-run "$MULTI_RUN" --data "${split#*:}" --tasks "$t" --threads 2 \
+        --json "$OUT/chunk_13-task_${t}_$name.json"
+    done
+  done
+fi
+
+if [[ $STAGE == all || $STAGE == table ]]; then  # paired on the same episodes
+  faf-sim eval-table "$OUT"/episodes/{13-task,single}@step1800_*.json --common-episodes \
+    --json "$OUT/validation.json"
+  faf-sim eval-table "$OUT"/episodes/single@step*_*.json --json "$OUT/snapshots.json"
+  columns=()
+  for t in $TASKS; do
+    columns+=("$t, 13 tasks=$OUT/grasp_13-task_$t.json" "$t, alone=$OUT/grasp_single_$t.json")
+  done
+  python scripts/grasp_table.py "${columns[@]}" > "$OUT/grasps.md"
+  mkdir -p "$OUT/run"
+  for t in $TASKS; do
+    mkdir -p "$OUT/run/$t"
+    cp "$RUNS/policy_single_$t"/{config.json,loss.csv,train_data.json,train_summary.json} \
+      "$OUT/run/$t/"
+  done
+fi
