@@ -3,6 +3,7 @@ with the MuJoCo version and the commit that made them.
 
     python scripts/update_goldens.py            # after an intended change of physics
     python scripts/update_goldens.py --add-cpu  # on a new kind of CPU, physics unchanged
+    python scripts/update_goldens.py --changed BinPicking,BussingTable  # only these changed
 
 Run it after an intended change of physics (MuJoCo, mink or daqp versions, the scene, the
 controller) and commit the file with the change; tests/test_golden.py fails by name on any
@@ -114,8 +115,19 @@ def main() -> None:
         action="store_true",
         help="keep the goldens; add this kind of CPU's digests (its qpos must match the file's)",
     )
+    parser.add_argument(
+        "--changed",
+        default="",
+        help="comma list of tasks whose expert changed on purpose: as --add-cpu for every other "
+        "task and setting; these tasks' goldens are rewritten where their qpos differs (this "
+        "CPU's digest only), kept where it does not",
+    )
     args = parser.parse_args()
-    old = json.loads(GOLDEN_PATH.read_text()) if args.add_cpu else None
+    changed = {t for t in args.changed.split(",") if t}
+    unknown = changed - set(golden_tasks())
+    if unknown:
+        parser.error(f"--changed {','.join(sorted(unknown))}: not a task")
+    old = json.loads(GOLDEN_PATH.read_text()) if args.add_cpu or changed else None
     cpu = cpu_kind()
     versions = software_versions()
     physics = {}
@@ -126,8 +138,16 @@ def main() -> None:
             got = expert_steps_digest(name, env_kwargs=kwargs)
             took = time.perf_counter() - start
             entry = {"steps": got["steps"], "sha256": {cpu: got["sha256"]}, "qpos": got["qpos"]}
+            kept = None
             if old is not None:
                 kept = old["physics"].get(setting, {"tasks": {}})["tasks"].get(name)
+            rewrite = name in changed and (
+                kept is None or "qpos" not in kept or qpos_mismatch(got["qpos"], kept["qpos"])
+            )
+            if rewrite:  # changed on purpose: this CPU's digest only, and the commit
+                entry["commit"] = versions["commit"]
+                print(f"{setting} {name}: changed")
+            elif old is not None:
                 if kept is None or kept["steps"] != got["steps"]:
                     raise SystemExit(f"{setting} {name}: not in the goldens, or other steps")
                 if "qpos" in kept and (why := qpos_mismatch(got["qpos"], kept["qpos"])):

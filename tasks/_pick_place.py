@@ -39,8 +39,14 @@ START_ARM_QPOS = {
 START_XY_JITTER_M = 0.03
 START_YAW_JITTER_RAD = 0.05
 
-FINGER_GEOMS = ("hand_l_pad", "hand_r_pad", "hand_l_distal_body", "hand_r_distal_body",
-                "hand_l_proximal_body", "hand_r_proximal_body")
+FINGER_GEOMS = (
+    "hand_l_pad",
+    "hand_r_pad",
+    "hand_l_distal_body",
+    "hand_r_distal_body",
+    "hand_l_proximal_body",
+    "hand_r_proximal_body",
+)
 AT_REST_LIN_M_S = 0.03
 AT_REST_ANG_RAD_S = 0.5
 CARRY_Z_M = TABLE_TOP_Z_M + 0.22  # grasp-site height while turning [m]
@@ -129,6 +135,15 @@ class FreeBody:
         lin, ang = np.linalg.norm(vel[:3]), np.linalg.norm(vel[3:])
         return bool(lin < AT_REST_LIN_M_S and ang < AT_REST_ANG_RAD_S)
 
+    def top_z(self, model: mujoco.MjModel, data: mujoco.MjData) -> float:
+        """Height of the prop's highest point in the world [m] (its geoms' bounding boxes)."""
+        top = -np.inf
+        for g in self.geom_ids:
+            center, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+            rot = data.geom_xmat[g].reshape(3, 3)
+            top = max(top, float((data.geom_xpos[g] + rot @ center)[2] + np.abs(rot[2]) @ half))
+        return top
+
     def touches(self, model: mujoco.MjModel, data: mujoco.MjData, geom_ids: frozenset[int]) -> bool:
         for i in range(data.ncon):
             c = data.contact[i]
@@ -210,6 +225,45 @@ def nearest_grasp_yaw(yaw_rad: float, reference_rad: float) -> float:
     return reference_rad + (yaw_rad - reference_rad + np.pi / 2) % np.pi - np.pi / 2
 
 
+# A neighbour this near the target (centres) and this near the line the open fingers close
+# along lies where a finger or the palm comes down: with firm prop contacts the hand can no
+# longer brush through it, and it closes beside its target (results/prop_contacts/).
+NEIGHBOUR_NEAR_M = 0.17
+NEIGHBOUR_LINE_RAD = np.deg2rad(30.0)
+# The open fingertips hang this far below the grasp site, plus a margin: the hover point over
+# the target keeps them above every object's top (a 9-14 cm hover over a block put the
+# fingers into the 16 cm snack box beside it, which fell onto the block).
+HOVER_ABOVE_TOPS_M = 0.06
+FREE_YAW_CANDIDATES = 36  # grasp yaws tried over a half turn for a round prop (5 deg apart)
+
+
+def bearing_from_finger_line(offset_xy: np.ndarray, grasp_yaw: float) -> float:
+    """Angle in [0, pi/2] between the direction `offset_xy` and the line the fingers close
+    along (the hand's y axis; `grasp_yaw` is the yaw of its x axis)."""
+    angle = np.arctan2(offset_xy[1], offset_xy[0]) - (grasp_yaw + np.pi / 2)
+    return float(abs((angle + np.pi / 2) % np.pi - np.pi / 2))
+
+
+def clear_grasp_yaw(
+    yaw: float, yaw_step: float, target_xy: np.ndarray, neighbours_xy: Sequence[np.ndarray]
+) -> float:
+    """`yaw`, unless a neighbour within NEIGHBOUR_NEAR_M lies within NEIGHBOUR_LINE_RAD of its
+    finger line: then the equivalent grasp yaw (`yaw + k yaw_step`; any yaw for a step of 0)
+    that keeps the near neighbours farthest from the line (the first of equals)."""
+    near = [np.asarray(n)[:2] - target_xy[:2] for n in neighbours_xy]
+    near = [d for d in near if np.linalg.norm(d) < NEIGHBOUR_NEAR_M]
+
+    def clearance(candidate: float) -> float:
+        return min((bearing_from_finger_line(d, candidate) for d in near), default=np.pi / 2)
+
+    if clearance(yaw) >= NEIGHBOUR_LINE_RAD or yaw_step >= np.pi:
+        return yaw
+    count = FREE_YAW_CANDIDATES if yaw_step <= 0 else int(round(np.pi / yaw_step))
+    step = np.pi / count if yaw_step <= 0 else yaw_step
+    candidates = [yaw + k * step for k in range(count)]
+    return max(candidates, key=clearance)  # max keeps the first of equal clearances
+
+
 def hand_yaw(env) -> float:
     """Yaw of the grasp site's x axis in the world [rad]."""
     mat = env.data.site_xmat[env.robot.grasp_site_id].reshape(3, 3)
@@ -240,6 +294,9 @@ class PickPlaceSpec:
     place_jitter_m: per-episode horizontal variation of the release point, +- [m].
     pregrasp_gripper: gripper command while approaching: the hand opens only as wide as the
         object needs, so that its fingers do not land on a neighbour.
+    hover_floor_z: the lowest height of the grasp site above the object before the descent,
+        read when the approach starts (above the tall neighbours); the hand first rises
+        straight up to it. None: no floor, no rise.
     """
 
     grasp_point: Callable[[], np.ndarray]
@@ -250,6 +307,7 @@ class PickPlaceSpec:
     held_xy: Callable[[], np.ndarray] | None = None
     place_jitter_m: float = 0.01
     pregrasp_gripper: float = 0.0
+    hover_floor_z: Callable[[], float] | None = None
 
 
 def pick_place_segments(
@@ -271,7 +329,17 @@ def pick_place_segments(
     def above_object() -> np.ndarray:
         point = spec.grasp_point()
         plan["grasp_point"] = point
-        return np.concatenate([point + [0, 0, pregrasp_m], grasp_quat()])
+        hover = point + [0, 0, pregrasp_m]
+        if spec.hover_floor_z is not None:
+            hover[2] = max(hover[2], spec.hover_floor_z())
+        return np.concatenate([hover, grasp_quat()])
+
+    def risen() -> np.ndarray:
+        """Straight up from where the hand starts to the hover's height: from a start beside a
+        tall neighbour, a move towards the target would sweep a finger through it."""
+        pose = player_pose().copy()
+        pose[2] = max(pose[2], spec.hover_floor_z())
+        return pose
 
     def at_object() -> np.ndarray:
         point = spec.grasp_point()
@@ -322,7 +390,8 @@ def pick_place_segments(
         return expert_ref["expert"].player._pose
 
     expert_ref: dict = {}
-    segments = [
+    rise = [] if spec.hover_floor_z is None else [Segment(risen, 0.8 / speed, name="rise")]
+    segments = rise + [
         Segment(above_object, 2.5 / speed, gripper=spec.pregrasp_gripper, name="approach"),
         Segment(None, pause(), name="pause"),
         Segment(at_object, 1.2 / speed, name="descend"),
@@ -350,7 +419,6 @@ def make_pick_place_expert(env, rng: np.random.Generator, spec: PickPlaceSpec) -
     return expert
 
 
-
 # ----------------------------------------------------------------------------- objects
 @dataclass(frozen=True)
 class Graspable:
@@ -362,6 +430,9 @@ class Graspable:
         hand's x axis, i.e. along the prop's axis at offset + 90 deg).
     radius_m: footprint radius, for spacing objects on the table [m].
     width_m: its size across the fingers [m].
+    yaw_step_rad: the turns of the grasp yaw that grasp it the same way: 0 for a round prop (any
+        yaw), a quarter turn for the cube, a half turn (which the hand's own symmetry gives
+        anyway) for the box-shaped ones, whose other side does not fit the open hand.
     """
 
     label: str
@@ -369,6 +440,7 @@ class Graspable:
     grasp_yaw_offset_rad: float
     radius_m: float
     width_m: float
+    yaw_step_rad: float = np.pi
 
     @property
     def pregrasp_gripper(self) -> float:
@@ -378,13 +450,13 @@ class Graspable:
 
 OPEN_GAP_M = 0.125  # finger-pad gap of the open hand [m]
 GRASPABLES: dict[str, Graspable] = {
-    "can": Graspable("the can", 0.075, 0.0, 0.035, 0.066),
+    "can": Graspable("the can", 0.075, 0.0, 0.035, 0.066, yaw_step_rad=0.0),
     "snack_box": Graspable("the snack box", 0.11, np.pi / 2, 0.06, 0.05),
     "sponge": Graspable("the sponge", 0.018, 0.0, 0.055, 0.065),
-    "apple": Graspable("the apple", 0.04, 0.0, 0.04, 0.08),
-    "block": Graspable("the block", 0.0225, 0.0, 0.03, 0.045),
-    "orange": Graspable("the orange", 0.037, 0.0, 0.038, 0.074),
-    "lemon": Graspable("the lemon", 0.027, 0.0, 0.038, 0.054),
+    "apple": Graspable("the apple", 0.04, 0.0, 0.04, 0.08, yaw_step_rad=0.0),
+    "block": Graspable("the block", 0.0225, 0.0, 0.03, 0.045, yaw_step_rad=np.pi / 2),
+    "orange": Graspable("the orange", 0.037, 0.0, 0.038, 0.074, yaw_step_rad=0.0),
+    "lemon": Graspable("the lemon", 0.027, 0.0, 0.038, 0.054, yaw_step_rad=0.0),
 }
 PARK_XY_M = (-2.5, 0.0)  # where props of the scene that this episode does not use wait [m]
 
@@ -416,11 +488,45 @@ class PickPlaceEnv(FafEnv):
 
 
 def into_receptacle_spec(
-    env: FafEnv, obj: FreeBody, name: str, site_id: int, rim_z_m: float
+    env: FafEnv,
+    obj: FreeBody,
+    name: str,
+    site_id: int,
+    rim_z_m: float,
+    neighbours: Sequence[FreeBody] = (),
 ) -> PickPlaceSpec:
     """Pick the graspable `name` (its FreeBody `obj`) and let it go over the receptacle
-    interior site `site_id`, whose rim is at `rim_z_m`."""
+    interior site `site_id`, whose rim is at `rim_z_m`.
+
+    With firm prop contacts (the env default) the hand cannot brush through a neighbour, so the
+    expert plans around the `neighbours` on the table: the grasp yaw turns the finger line away
+    from those near the target (clear_grasp_yaw), and the hand rises from its start and hovers
+    above every object's top, the target's included, before it descends. With
+    `prop_contacts="soft"` it approaches as the data collected before did (the object's own
+    yaw, the hover 9-14 cm above the grasp point; tests/test_golden.py's legacy physics)."""
     info = GRASPABLES[name]
+    firm = env.prop_contacts == "firm"
+
+    def on_table() -> list[FreeBody]:
+        return [n for n in neighbours if n.pos(env.data)[2] > TABLE_TOP_Z_M - 0.05]
+
+    def near() -> list[FreeBody]:
+        """The neighbours on the table within NEIGHBOUR_NEAR_M of the target."""
+        at = obj.pos(env.data)[:2]
+        return [
+            n for n in on_table() if np.linalg.norm(n.pos(env.data)[:2] - at) < NEIGHBOUR_NEAR_M
+        ]
+
+    def grasp_yaw() -> float:
+        yaw = obj.yaw(env.data) + info.grasp_yaw_offset_rad
+        if not firm:
+            return yaw
+        neighbours_xy = [n.pos(env.data) for n in near()]
+        return clear_grasp_yaw(yaw, info.yaw_step_rad, obj.pos(env.data), neighbours_xy)
+
+    def hover_floor_z() -> float:
+        tops = [n.top_z(env.model, env.data) for n in [obj, *on_table()]]
+        return max(tops, default=-np.inf) + HOVER_ABOVE_TOPS_M
 
     def place_point() -> np.ndarray:
         center = env.data.site_xpos[site_id]
@@ -428,8 +534,9 @@ def into_receptacle_spec(
 
     return PickPlaceSpec(
         grasp_point=lambda: obj.pos(env.data) + [0.0, 0.0, info.grasp_height_m],
-        grasp_yaw=lambda: obj.yaw(env.data) + info.grasp_yaw_offset_rad,
+        grasp_yaw=grasp_yaw,
         pregrasp_gripper=info.pregrasp_gripper,
+        hover_floor_z=hover_floor_z if firm else None,
         place_point=place_point,
         held_xy=lambda: obj.com(env.data)[:2],
     )

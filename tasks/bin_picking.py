@@ -40,8 +40,6 @@ N_ON_TABLE = 3
 class BinPickingEnv(pp.PickPlaceEnv):
     """Put <object> in the bin (see the module docstring)."""
 
-
-
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
 
@@ -96,7 +94,10 @@ class BinPickingEnv(pp.PickPlaceEnv):
 
     def make_expert(self, rng: np.random.Generator) -> pp.PickPlaceExpert:
         obj = self._objects[self.target]
-        spec = pp.into_receptacle_spec(self, obj, self.target, self._bin_site, BIN_RIM_Z_M)
+        others = [o for n, o in self._objects.items() if n != self.target]
+        spec = pp.into_receptacle_spec(
+            self, obj, self.target, self._bin_site, BIN_RIM_Z_M, neighbours=others
+        )
         return pp.make_pick_place_expert(self, rng, spec)
 
     def state_cases(self) -> list[StateCase]:

@@ -106,14 +106,17 @@ class BussingTableEnv(pp.PickPlaceEnv):
     def make_expert(self, rng: np.random.Generator) -> pp.PickPlaceExpert:
         obj = self._objects[self.target]
         site = self._sites[self.receptacle]
-        spec = pp.into_receptacle_spec(self, obj, self.target, site, RIM_Z_M[self.receptacle])
+        others = [o for n, o in self._objects.items() if n != self.target]
+        spec = pp.into_receptacle_spec(
+            self, obj, self.target, site, RIM_Z_M[self.receptacle], neighbours=others
+        )
         return pp.make_pick_place_expert(self, rng, spec)
 
     def state_cases(self) -> list[StateCase]:
         def put_in(which: str, z_m: float = 0.02):
             def apply(env) -> None:
-                receptacle = env.receptacle if which == "named" else (
-                    BOX if env.receptacle == BIN else BIN
+                receptacle = (
+                    env.receptacle if which == "named" else (BOX if env.receptacle == BIN else BIN)
                 )
                 obj = env._objects[env.target]
                 center = env.data.site_xpos[env._sites[receptacle]]
