@@ -19,6 +19,9 @@
 #
 #   bash scripts/policy_single_task.sh               # all of it (~2 h on a 2-core machine)
 #   STAGE=eval bash scripts/policy_single_task.sh    # only the evaluations
+#   STAGE=long bash scripts/policy_single_task.sh    # not in `all`: the 13-task preset with as
+#       many passes per sample as the single-task runs (20,000 steps, ~8 h at 2 threads;
+#       resumable), its snapshots every 3600 steps on the same validation episodes
 #
 # The two trainings run side by side at one thread each (two 1-thread jobs share 2 cores well).
 # Every step resumes: the trainings from their --out, the evals one JSON per row and task.
@@ -83,6 +86,19 @@ if [[ $STAGE == all || $STAGE == offline ]]; then  # the chunk at each demo's cl
       [[ -f $OUT/chunk_13-task_${t}_$name.json ]] || python scripts/chunk_at_close.py \
         --policy-run "$MULTI_RUN" --data "${split#*:}" --tasks "$t" --threads 2 \
         --json "$OUT/chunk_13-task_${t}_$name.json"
+    done
+  done
+fi
+
+LONG_RUN="$RUNS/policy_flow_firm_20k"
+if [[ $STAGE == long ]]; then  # does one 13-task network get there with the same passes?
+  faf-sim train-policy --cond flow --data "$DATA" --preset cpu --steps 20000 \
+    --snapshot-steps 3600,7200,10800,14400 --out "$LONG_RUN" --threads 2 --no-progress
+  for t in $TASKS; do
+    eval_row oracle "13-task-20k@step20000" "$LONG_RUN" 2000 "$VALID_EPISODES" "$t"
+    for step in 3600 7200 10800 14400; do
+      eval_row oracle "13-task-20k@step$step" \
+        "$LONG_RUN/snapshots/policy_flow_firm_20k_step$step" 2000 "$VALID_EPISODES" "$t"
     done
   done
 fi
