@@ -1,10 +1,12 @@
 """Where do a pick's neighbours stand relative to the expert's fingers? For episodes of the
-table pick tasks (BinPicking, BussingTable), at reset: the target, the grasp yaw the expert
-takes for it, and each other object on the table with its centre distance from the target
-and its bearing from the finger line (0 deg: on the line the fingers close along, where an
-open finger comes down on it; 90 deg: beside the hand). Also which other grasp yaws the
-target allows (a can or an apple any, a block every quarter turn, the box-shaped sponge and
-snack box only the half turn the hand's symmetry gives anyway).
+table pick tasks (BinPicking, BussingTable), at reset: the target, and each other object on
+the table with its centre distance from the target and its bearing from the finger line of
+the target's own grasp yaw (0 deg: on the line the fingers close along, where an open finger
+comes down on it; 90 deg: beside the hand). That is the yaw the experts took before they turned
+their grasp away from such neighbours (tasks/_pick_place.clear_grasp_yaw, firm contacts), and
+the one they still take under soft contacts. Also which other grasp yaws the target allows
+(Graspable.yaw_step_rad: a can or an apple any, a block every quarter turn, the box-shaped
+sponge and snack box only the half turn the hand's symmetry gives anyway).
 
 python scripts/grasp_neighbours.py BussingTable:1000-1049 --eval expert.json --json n.json
 
@@ -24,18 +26,6 @@ import numpy as np
 
 from faf_sim.tasks import _pick_place as pp
 
-# Grasp yaws a target allows besides the hand's own half-turn symmetry [deg]: None = any.
-YAW_FREEDOM_DEG = {"can": None, "apple": None, "orange": None, "lemon": None, "block": 90.0,
-                   "sponge": 180.0, "snack_box": 180.0}  # fmt: skip
-
-
-def bearing_from_finger_line_deg(offset_xy: np.ndarray, grasp_yaw: float) -> float:
-    """|angle| in [0, 90] between the direction to `offset_xy` and the fingers' closing line
-    (the hand's y axis; the grasp yaw is that of its x axis)."""
-    angle = np.arctan2(offset_xy[1], offset_xy[0]) - (grasp_yaw + np.pi / 2)
-    folded = (angle + np.pi / 2) % np.pi - np.pi / 2  # the line has two ends
-    return float(abs(np.degrees(folded)))
-
 
 def episode(task: str, seed: int) -> dict:
     env = gym.make(f"faf_sim/{task}-v0", obs_mode="state")
@@ -44,20 +34,21 @@ def episode(task: str, seed: int) -> dict:
     target = u.target
     base = u._objects[target].pos(u.data)
     yaw = u._objects[target].yaw(u.data) + pp.GRASPABLES[target].grasp_yaw_offset_rad
+    names = {obj.body_id: name for name, obj in u._objects.items()}
+    others = [obj for name, obj in u._objects.items() if name != target]
     neighbours = []
-    for name, obj in u._objects.items():
-        pos = obj.pos(u.data)
-        if name == target or pos[2] < pp.TABLE_TOP_Z_M - 0.05:  # parked off the table
-            continue
-        offset = pos[:2] - base[:2]
+    for obj in pp.on_table(u.data, others):
+        offset = obj.pos(u.data)[:2] - base[:2]
+        bearing = np.degrees(pp.bearing_from_finger_line(offset, yaw))
         neighbours.append({
-            "object": name,
+            "object": names[obj.body_id],
             "distance_cm": round(100.0 * float(np.linalg.norm(offset)), 1),
-            "bearing_from_finger_line_deg": round(bearing_from_finger_line_deg(offset, yaw), 1),
+            "bearing_from_finger_line_deg": round(float(bearing), 1),
         })  # fmt: skip
     env.close()
     neighbours.sort(key=lambda n: n["bearing_from_finger_line_deg"])
-    freedom = YAW_FREEDOM_DEG[target]
+    step = pp.GRASPABLES[target].yaw_step_rad  # 0: any yaw
+    freedom = None if step == 0 else float(np.degrees(step))
     return {"task": task, "seed": seed, "target": target, "yaw_freedom_deg": freedom,
             "neighbours": neighbours}  # fmt: skip
 

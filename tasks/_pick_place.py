@@ -237,6 +237,11 @@ HOVER_ABOVE_TOPS_M = 0.06
 FREE_YAW_CANDIDATES = 36  # grasp yaws tried over a half turn for a round prop (5 deg apart)
 
 
+def on_table(data: mujoco.MjData, bodies: Sequence[FreeBody]) -> list[FreeBody]:
+    """The `bodies` standing on the table (not parked on the floor out of view)."""
+    return [b for b in bodies if b.pos(data)[2] > TABLE_TOP_Z_M - 0.05]
+
+
 def bearing_from_finger_line(offset_xy: np.ndarray, grasp_yaw: float) -> float:
     """Angle in [0, pi/2] between the direction `offset_xy` and the line the fingers close
     along (the hand's y axis; `grasp_yaw` is the yaw of its x axis)."""
@@ -507,25 +512,15 @@ def into_receptacle_spec(
     info = GRASPABLES[name]
     firm = env.prop_contacts == "firm"
 
-    def on_table() -> list[FreeBody]:
-        return [n for n in neighbours if n.pos(env.data)[2] > TABLE_TOP_Z_M - 0.05]
-
-    def near() -> list[FreeBody]:
-        """The neighbours on the table within NEIGHBOUR_NEAR_M of the target."""
-        at = obj.pos(env.data)[:2]
-        return [
-            n for n in on_table() if np.linalg.norm(n.pos(env.data)[:2] - at) < NEIGHBOUR_NEAR_M
-        ]
-
     def grasp_yaw() -> float:
         yaw = obj.yaw(env.data) + info.grasp_yaw_offset_rad
         if not firm:
             return yaw
-        neighbours_xy = [n.pos(env.data) for n in near()]
+        neighbours_xy = [n.pos(env.data) for n in on_table(env.data, neighbours)]
         return clear_grasp_yaw(yaw, info.yaw_step_rad, obj.pos(env.data), neighbours_xy)
 
     def hover_floor_z() -> float:
-        tops = [n.top_z(env.model, env.data) for n in [obj, *on_table()]]
+        tops = [n.top_z(env.model, env.data) for n in [obj, *on_table(env.data, neighbours)]]
         return max(tops, default=-np.inf) + HOVER_ABOVE_TOPS_M
 
     def place_point() -> np.ndarray:

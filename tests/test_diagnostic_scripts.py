@@ -81,13 +81,19 @@ def test_grasp_neighbours_measures_bearing_from_the_finger_line():
     the BussingTable episode it names has its target and only on-table neighbours."""
     from run_helpers import load_script
 
+    from faf_sim.tasks import _pick_place as pp
+
     neighbours = load_script("grasp_neighbours")
+
+    def bearing_deg(offset, yaw):  # the script's bearing: pp's, in degrees
+        return np.degrees(pp.bearing_from_finger_line(offset, yaw))
+
     yaw = 0.3  # the grasp yaw: the hand's x axis in the world
     along_fingers = np.array([-np.sin(yaw), np.cos(yaw)])
     along_x = np.array([np.cos(yaw), np.sin(yaw)])
-    assert neighbours.bearing_from_finger_line_deg(0.1 * along_fingers, yaw) < 1e-6
-    assert neighbours.bearing_from_finger_line_deg(-0.1 * along_fingers, yaw) < 1e-6
-    assert abs(neighbours.bearing_from_finger_line_deg(0.1 * along_x, yaw) - 90.0) < 1e-6
+    assert bearing_deg(0.1 * along_fingers, yaw) < 1e-6
+    assert bearing_deg(-0.1 * along_fingers, yaw) < 1e-6
+    assert abs(bearing_deg(0.1 * along_x, yaw) - 90.0) < 1e-6
     row = neighbours.episode("BussingTable", 1023)
     assert row["target"] == "block" and row["yaw_freedom_deg"] == 90.0
     assert len(row["neighbours"]) == 2  # three objects on the table, the others parked
