@@ -136,7 +136,7 @@ def policy_request(args: argparse.Namespace):
                 "--execute or --noise-scale"
             )
         request = PolicyRequest(args.policy, prop_contacts=args.prop_contacts)
-        return request, None, env_physics(**physics_override(args))
+        return request, None, env_physics(**request.env_overrides())
     if not args.policy_run:
         raise UserError(f"--policy {args.policy} needs --policy-run RUN (faf-sim train-policy)")
     require_run_dir(args.policy_run, "--policy-run")
@@ -170,11 +170,7 @@ def policy_request(args: argparse.Namespace):
     runs = {"policy": run_summary(args.policy_run)}
     if args.flow_run:
         runs["flow"] = run_summary(args.flow_run)
-    return request, runs, env_physics(**{**cfg.data_physics(), **physics_override(args)})
-
-
-def physics_override(args: argparse.Namespace) -> dict[str, Any]:
-    return {} if args.prop_contacts is None else {"prop_contacts": args.prop_contacts}
+    return request, runs, env_physics(**{**cfg.data_physics(), **request.env_overrides()})
 
 
 def env_physics(**given) -> dict[str, Any]:

@@ -87,6 +87,11 @@ class PolicyRequest:
     # data's, the env default for scripted ones)
     prop_contacts: str | None = None
 
+    def env_overrides(self) -> dict:
+        """The env kwargs this request sets over the policy's own (its training data's, or the
+        env defaults for scripted policies)."""
+        return {} if self.prop_contacts is None else {"prop_contacts": self.prop_contacts}
+
 
 def _learned(request: PolicyRequest) -> PolicySource:
     # imported here: faf_sim stays torch-free until a learned policy is asked for
@@ -233,9 +238,7 @@ class EpisodeRunner:
     def __init__(self, policy: str | PolicyRequest, video_dir: str | Path | None = None):
         request = policy if isinstance(policy, PolicyRequest) else PolicyRequest(policy)
         self.policy = load_policy(request)
-        self.env_overrides = (
-            {} if request.prop_contacts is None else {"prop_contacts": request.prop_contacts}
-        )
+        self.env_overrides = request.env_overrides()
         self.video_dir = None if video_dir is None else Path(video_dir)
         self._envs: dict[str, Any] = {}
 
