@@ -22,6 +22,8 @@
 #   STAGE=long bash scripts/policy_single_task.sh    # not in `all`: the 13-task preset with as
 #       many passes per sample as the single-task runs (20,000 steps, ~8 h at 2 threads;
 #       resumable), its snapshots every 3600 steps on the same validation episodes
+#   STAGE=long-eval bash scripts/policy_single_task.sh  # only those evaluations, of the
+#       snapshots written so far (while the long run is stopped: it takes both cores)
 #
 # The two trainings run side by side at one thread each (two 1-thread jobs share 2 cores well).
 # Every step resumes: the trainings from their --out, the evals one JSON per row and task.
@@ -94,12 +96,19 @@ LONG_RUN="$RUNS/policy_flow_firm_20k"
 if [[ $STAGE == long ]]; then  # does one 13-task network get there with the same passes?
   faf-sim train-policy --cond flow --data "$DATA" --preset cpu --steps 20000 \
     --snapshot-steps 3600,7200,10800,14400 --out "$LONG_RUN" --threads 2 --no-progress
-  for t in $TASKS; do
-    eval_row oracle "13-task-20k@step20000" "$LONG_RUN" 2000 "$VALID_EPISODES" "$t"
+fi
+
+if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so far, the last
+  for t in $TASKS; do                                  # once the run has finished
     for step in 3600 7200 10800 14400; do
-      eval_row oracle "13-task-20k@step$step" \
-        "$LONG_RUN/snapshots/policy_flow_firm_20k_step$step" 2000 "$VALID_EPISODES" "$t"
+      snap="$LONG_RUN/snapshots/policy_flow_firm_20k_step$step"
+      if [[ -d $snap ]]; then
+        eval_row oracle "13-task-20k@step$step" "$snap" 2000 "$VALID_EPISODES" "$t"
+      fi
     done
+    if [[ -f $LONG_RUN/train_summary.json ]]; then
+      eval_row oracle "13-task-20k@step20000" "$LONG_RUN" 2000 "$VALID_EPISODES" "$t"
+    fi
   done
 fi
 
