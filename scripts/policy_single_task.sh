@@ -102,9 +102,13 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
   for t in $TASKS; do                                  # once the run has finished
     for step in 3600 7200 10800 14400; do
       snap="$LONG_RUN/snapshots/policy_flow_firm_20k_step$step"
-      if [[ -d $snap ]]; then
-        eval_row oracle "13-task-20k@step$step" "$snap" 2000 "$VALID_EPISODES" "$t"
-      fi
+      [[ -d $snap ]] || continue
+      eval_row oracle "13-task-20k@step$step" "$snap" 2000 "$VALID_EPISODES" "$t"
+      for split in train:"$DATA" valid:"$DATA_VAL"; do  # and its chunk at each demo's close
+        json="$OUT/chunk_13-task-20k@step${step}_${t}_${split%%:*}.json"
+        [[ -f $json ]] || python scripts/chunk_at_close.py --policy-run "$snap" \
+          --data "${split#*:}" --tasks "$t" --threads 2 --json "$json"
+      done
     done
     if [[ -f $LONG_RUN/train_summary.json ]]; then
       eval_row oracle "13-task-20k@step20000" "$LONG_RUN" 2000 "$VALID_EPISODES" "$t"
