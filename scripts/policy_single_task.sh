@@ -104,6 +104,10 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
       snap="$LONG_RUN/snapshots/policy_flow_firm_20k_step$step"
       [[ -d $snap ]] || continue
       eval_row oracle "13-task-20k@step$step" "$snap" 2000 "$VALID_EPISODES" "$t"
+      # narrower draws: do the 13-task run's wide chunks (3 cm spread at the close, alone 1.2)
+      # keep it from the pick? Read: yes if scale 0.5 succeeds in 5 or more episodes more.
+      eval_row oracle "13-task-20k@step$step-scale0.5" "$snap" 2000 "$VALID_EPISODES" "$t" \
+        --noise-scale 0.5
       for split in train:"$DATA" valid:"$DATA_VAL"; do  # and its chunk at each demo's close
         json="$OUT/chunk_13-task-20k@step${step}_${t}_${split%%:*}.json"
         [[ -f $json ]] || python scripts/chunk_at_close.py --policy-run "$snap" \
