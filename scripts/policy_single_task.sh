@@ -93,14 +93,15 @@ if [[ $STAGE == all || $STAGE == offline ]]; then  # the chunk at each demo's cl
 fi
 
 LONG_RUN="$RUNS/policy_flow_firm_20k"
+LONG_SNAPSHOTS="3600 7200 10800 14400"
 if [[ $STAGE == long ]]; then  # does one 13-task network get there with the same passes?
   faf-sim train-policy --cond flow --data "$DATA" --preset cpu --steps 20000 \
-    --snapshot-steps 3600,7200,10800,14400 --out "$LONG_RUN" --threads 2 --no-progress
+    --snapshot-steps "${LONG_SNAPSHOTS// /,}" --out "$LONG_RUN" --threads 2 --no-progress
 fi
 
 if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so far, the last
   for t in $TASKS; do                                  # once the run has finished
-    for step in 3600 7200 10800 14400; do
+    for step in $LONG_SNAPSHOTS; do
       snap="$LONG_RUN/snapshots/policy_flow_firm_20k_step$step"
       [[ -d $snap ]] || continue
       eval_row oracle "13-task-20k@step$step" "$snap" 2000 "$VALID_EPISODES" "$t"
@@ -108,6 +109,10 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
       # keep it from the pick? Read: yes if scale 0.5 succeeds in 5 or more episodes more.
       eval_row oracle "13-task-20k@step$step-scale0.5" "$snap" 2000 "$VALID_EPISODES" "$t" \
         --noise-scale 0.5
+      json="$OUT/grasp_13-task-20k@step${step}_$t.json"   # where the hand closes
+      [[ -f $json ]] || python scripts/grasp_diagnosis.py --policy oracle --policy-run "$snap" \
+        --tasks "$t" --seeds "2000-$((2000 + VALID_EPISODES - 1))" --goal-cache "$RUNS/goals" \
+        --json "$json"
       for split in train:"$DATA" valid:"$DATA_VAL"; do  # and its chunk at each demo's close
         json="$OUT/chunk_13-task-20k@step${step}_${t}_${split%%:*}.json"
         [[ -f $json ]] || python scripts/chunk_at_close.py --policy-run "$snap" \
@@ -118,6 +123,16 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
       eval_row oracle "13-task-20k@step20000" "$LONG_RUN" 2000 "$VALID_EPISODES" "$t"
     fi
   done
+  columns=()  # the closes of the 13-task run at step 1800, of the long run's snapshots, alone
+  for t in $TASKS; do
+    columns+=("$t, 13 tasks 1800=$OUT/grasp_13-task_$t.json")
+    for step in $LONG_SNAPSHOTS; do
+      json="$OUT/grasp_13-task-20k@step${step}_$t.json"
+      if [[ -f $json ]]; then columns+=("$t, 13 tasks $step of 20k=$json"); fi
+    done
+    columns+=("$t, alone=$OUT/grasp_single_$t.json")
+  done
+  python scripts/grasp_table.py "${columns[@]}" > "$OUT/grasps_long.md"
 fi
 
 if [[ $STAGE == all || $STAGE == table ]]; then  # paired on the same episodes
