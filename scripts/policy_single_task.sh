@@ -42,6 +42,12 @@ TASKS=${TASKS:-"BinPicking PutFruitOnPlate"}
 source scripts/study_eval.sh
 mkdir -p "$OUT/episodes"
 
+# chunk_once JSON POLICY_RUN DATA TASK: scripts/chunk_at_close.py into JSON, unless it is there
+chunk_once() {
+  [[ -f $1 ]] || python scripts/chunk_at_close.py --policy-run "$2" --data "$3" --tasks "$4" \
+    --threads 2 --json "$1"
+}
+
 if [[ $STAGE == all || $STAGE == train ]]; then
   for t in $TASKS; do
     faf-sim train-policy --cond flow --data "$DATA" --tasks "$t" --preset cpu \
@@ -82,12 +88,8 @@ if [[ $STAGE == all || $STAGE == offline ]]; then  # the chunk at each demo's cl
   for t in $TASKS; do
     for split in train:"$DATA" valid:"$DATA_VAL"; do
       name=${split%%:*}
-      [[ -f $OUT/chunk_single_${t}_$name.json ]] || python scripts/chunk_at_close.py \
-        --policy-run "$RUNS/policy_single_$t" --data "${split#*:}" --tasks "$t" --threads 2 \
-        --json "$OUT/chunk_single_${t}_$name.json"
-      [[ -f $OUT/chunk_13-task_${t}_$name.json ]] || python scripts/chunk_at_close.py \
-        --policy-run "$MULTI_RUN" --data "${split#*:}" --tasks "$t" --threads 2 \
-        --json "$OUT/chunk_13-task_${t}_$name.json"
+      chunk_once "$OUT/chunk_single_${t}_$name.json" "$RUNS/policy_single_$t" "${split#*:}" "$t"
+      chunk_once "$OUT/chunk_13-task_${t}_$name.json" "$MULTI_RUN" "${split#*:}" "$t"
     done
   done
 fi
@@ -114,9 +116,8 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
         --tasks "$t" --seeds "2000-$((2000 + VALID_EPISODES - 1))" --goal-cache "$RUNS/goals" \
         --json "$json"
       for split in train:"$DATA" valid:"$DATA_VAL"; do  # and its chunk at each demo's close
-        json="$OUT/chunk_13-task-20k@step${step}_${t}_${split%%:*}.json"
-        [[ -f $json ]] || python scripts/chunk_at_close.py --policy-run "$snap" \
-          --data "${split#*:}" --tasks "$t" --threads 2 --json "$json"
+        chunk_once "$OUT/chunk_13-task-20k@step${step}_${t}_${split%%:*}.json" "$snap" \
+          "${split#*:}" "$t"
       done
     done
     if [[ -f $LONG_RUN/train_summary.json ]]; then
