@@ -23,7 +23,8 @@
 #       many passes per sample as the single-task runs (20,000 steps, ~8 h at 2 threads;
 #       resumable), its snapshots every 3600 steps on the same validation episodes
 #   STAGE=long-eval bash scripts/policy_single_task.sh  # only those evaluations, of the
-#       snapshots written so far (while the long run is stopped: it takes both cores)
+#       snapshots written so far (while the long run is stopped: it takes both cores), and each
+#       snapshot on all 13 tasks' first 5 validation seeds
 #
 # The two trainings run side by side at one thread each (two 1-thread jobs share 2 cores well).
 # Every step resumes: the trainings from their --out, the evals one JSON per row and task.
@@ -39,6 +40,7 @@ VALID_EPISODES=${VALID_EPISODES:-20}    # per task and row, seeds 2000..
 MULTI_RUN=${MULTI_RUN:-$RUNS/policy_flow_firm}  # the 13-task cpu preset on the same data
 DATA_VAL=${DATA_VAL:-data_firm_val}    # the same tasks' expert demos on the validation seeds
 TASKS=${TASKS:-"BinPicking PutFruitOnPlate"}
+ALL_EPISODES=${ALL_EPISODES:-5}        # per task in the long run's all-task rows
 source scripts/study_eval.sh
 mkdir -p "$OUT/episodes"
 
@@ -124,6 +126,23 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
       eval_row oracle "13-task-20k@step20000" "$LONG_RUN" 2000 "$VALID_EPISODES" "$t"
     fi
   done
+  # and every task (5 validation episodes each, seeds 2000-2004): does the longer training help
+  # the whole benchmark, or only the picks? The 1800-step run's row on the same episodes is
+  # results/prop_contacts/episodes/firm@step1800_*. Read: it helps if a snapshot succeeds in 5
+  # or more of the 65 episodes more.
+  for step in $LONG_SNAPSHOTS 20000; do
+    snap="$LONG_RUN/snapshots/policy_flow_firm_20k_step$step"
+    if [[ $step == 20000 ]]; then  # the last checkpoint, once the run has finished
+      snap=$LONG_RUN
+      [[ -f $LONG_RUN/train_summary.json ]] || continue
+    fi
+    [[ -d $snap ]] || continue
+    for t in $BENCHMARK_TASKS; do
+      eval_row oracle "13-task-20k-all@step$step" "$snap" 2000 "$ALL_EPISODES" "$t"
+    done
+  done
+  faf-sim eval-table results/prop_contacts/episodes/firm@step1800_*.json \
+    "$OUT"/episodes/13-task-20k-all@step*_*.json --common-episodes --json "$OUT/long_all.json"
   columns=()  # the closes of the 13-task run at step 1800, of the long run's snapshots, alone
   for t in $TASKS; do
     columns+=("$t, 13 tasks 1800=$OUT/grasp_13-task_$t.json")
