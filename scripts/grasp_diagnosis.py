@@ -118,6 +118,7 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", type=seed_range, default=seed_range("2000-2004"))
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--noise-scale", type=float, default=None, help="faf-sim eval's")
+    p.add_argument("--gripper-draws", type=int, default=None, help="faf-sim eval's")
     p.add_argument("--json", type=Path, required=True)
     args = p.parse_args(argv)
     tasks = carrying_tasks(p, args.tasks)
@@ -135,6 +136,7 @@ def main(argv=None) -> int:
         threads=args.threads,
         goal_cache=args.goal_cache,
         noise_scale=args.noise_scale,
+        gripper_draws=args.gripper_draws,
     )
     source = load_policy(request)
     rows = {}

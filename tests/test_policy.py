@@ -456,6 +456,47 @@ def test_eval_noise_scale_reaches_the_actor(policy_data, tmp_path):
     assert load_policy(PolicyRequest("oracle", str(run), noise_scale=0.0)).cfg.noise_scale == 0.0
 
 
+def test_gripper_draws_take_the_first_draws_pose_and_the_median_gripper_of_all(policy_data):
+    """`gripper_draws` N: N chunks in one batch, the first one's poses and the median of the
+    N gripper commands at each index; N = 1 is the plain draw."""
+    cfg = tiny("flow")
+    demos = load_policy_demos(policy_data, cfg)
+    cfg = resolve_config(cfg, demos)
+    model = ChunkPolicy(cfg).eval()
+    torch.manual_seed(0)
+    with torch.no_grad():  # adaLN-Zero starts at zero: make the draws differ from each other
+        for block in list(model.trunk.blocks) + [model.trunk.final]:
+            block.adaLN_modulation[-1].weight.normal_(0.0, 0.1)
+        model.trunk.final.linear.weight.normal_(0.0, 0.1)
+    batch = {k: v[None] for k, v in PolicyDataset(demos, cfg)[5].items() if k != "actions"}
+
+    def predict(draws, b=batch):
+        return model.predict(b, generator=torch.Generator().manual_seed(4), gripper_draws=draws)
+
+    plain = model.predict(batch, generator=torch.Generator().manual_seed(4))
+    assert torch.equal(predict(1), plain)
+    voted = predict(5)
+    many = {k: v.expand(5, *v.shape[1:]) for k, v in batch.items()}  # the same draws, unvoted
+    draws = predict(1, many)
+    assert voted.shape == plain.shape
+    assert torch.allclose(voted[0, :, : A.GRIPPER], draws[0, :, : A.GRIPPER], atol=1e-5)
+    median = draws[:, :, A.GRIPPER].median(dim=0).values
+    assert torch.allclose(voted[0, :, A.GRIPPER], median, atol=1e-5)
+    assert not torch.allclose(median, draws[0, :, A.GRIPPER], atol=1e-3)
+    with pytest.raises(ValueError, match="gripper_draws must be >= 1"):
+        replace(cfg, gripper_draws=0)
+
+
+def test_eval_gripper_draws_reach_the_actor(policy_data, tmp_path):
+    from faf_sim.eval.rollout import PolicyRequest, load_policy
+
+    run = tmp_path / "run"
+    train_policy(tiny("flow", steps=1), policy_data, run, progress=False)
+    assert load_policy(PolicyRequest("oracle", str(run))).cfg.gripper_draws == 1
+    request = PolicyRequest("oracle", str(run), gripper_draws=7)
+    assert load_policy(request).cfg.gripper_draws == 7
+
+
 def test_prediction_with_the_modulations_computed_once_is_the_euler_ode_of_velocity(
     policy_data,
 ):
@@ -489,7 +530,7 @@ def test_the_actor_decodes_chunks_in_the_runs_action_frame(action_frame):
     identity = torch.tensor([0, 0, 0, 1, 0, 0, 0, 1, 0, 0.3]).repeat(1, 3, 1)
 
     class StubModel:
-        def predict(self, batch, steps=None, generator=None, noise_scale=None):
+        def predict(self, batch, steps=None, generator=None, noise_scale=None, **_):
             return identity
 
     class StubActor(EpisodeActor):

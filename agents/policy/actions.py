@@ -24,6 +24,7 @@ from faf_sim.control.rotations import quat_from_mat
 from faf_sim.robot import constants as C
 
 ACTION_DIM = 10  # p (3), r6 (6), gripper (1)
+GRIPPER = 9  # index of the gripper command in the 10-vector
 _BASE = [C.JOINTS.index(name) for name in C.BASE_JOINTS]
 _ARM_HEAD = [C.JOINTS.index(name) for name in C.ARM_JOINTS + C.HEAD_JOINTS]
 

@@ -228,6 +228,7 @@ class LearnedPolicy:
         ode_steps: int | None = None,
         execute: int | None = None,
         noise_scale: float | None = None,
+        gripper_draws: int | None = None,
     ):
         self.goal_cache = None if goal_cache is None else str(goal_cache)
         if threads:
@@ -240,6 +241,8 @@ class LearnedPolicy:
             self.cfg = replace(self.cfg, execute=int(execute))
         if noise_scale is not None:  # the ODE's starting noise (PolicyConfig checks it)
             self.cfg = replace(self.cfg, noise_scale=float(noise_scale))
+        if gripper_draws is not None:  # the gripper's vote over draws (PolicyConfig checks it)
+            self.cfg = replace(self.cfg, gripper_draws=int(gripper_draws))
         self.device = device
         self.model, _ = load_policy(policy_run, device)
         if self.cfg.privileged_object:
@@ -358,6 +361,7 @@ class EpisodeActor:
             steps=self.cfg.ode_steps,
             generator=self.generator,
             noise_scale=self.cfg.noise_scale,
+            gripper_draws=self.cfg.gripper_draws,
         )
         self.call_ms.append(1000.0 * (time.perf_counter() - start))
         actions = chunk[0].cpu().double().numpy()

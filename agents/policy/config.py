@@ -76,6 +76,11 @@ class PolicyConfig:
     # chunks; below 1 narrows it towards its mode (a lower sampling temperature); 0 starts
     # every chunk at the noise's mean, so a call is deterministic given its inputs
     noise_scale: float = 1.0
+    # chunks drawn per call at inference, whose median gripper command each executed chunk
+    # takes (its pose is the first draw's): a majority vote on when to close and open, where
+    # one draw closes at a demo's grasp in only about two thirds of the draws
+    # (results/closed_loop/single_task/). 1: the one draw's own command.
+    gripper_draws: int = 1
     # the frame of the predicted chunk (agents/policy/actions.py): "episode", the base's frame
     # at reset; "ee", relative to the grasp site's pose when the chunk is predicted. Runs from
     # before this option are "episode".
@@ -118,6 +123,8 @@ class PolicyConfig:
             raise ValueError(f"ode_steps must be >= 1, got {self.ode_steps}")
         if not self.noise_scale >= 0:  # NaN too
             raise ValueError(f"noise_scale must be >= 0, got {self.noise_scale}")
+        if self.gripper_draws < 1:
+            raise ValueError(f"gripper_draws must be >= 1, got {self.gripper_draws}")
 
     @property
     def state_dim(self) -> int:

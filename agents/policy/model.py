@@ -21,7 +21,7 @@ from torch import nn
 
 from ..common.dit import DiT, TimestepEmbedder
 from ..common.encoders import IMAGENET_MEAN, IMAGENET_STD, load_resnet_state_dict, resnet18_gn
-from .actions import ACTION_DIM
+from .actions import ACTION_DIM, GRIPPER
 from .config import PolicyConfig
 from .dataset import MAX_WORDS, PAD
 
@@ -290,15 +290,23 @@ class ChunkPolicy(nn.Module):
         steps: int | None = None,
         generator: torch.Generator | None = None,
         noise_scale: float | None = None,
+        gripper_draws: int | None = None,
     ) -> torch.Tensor:
         """A chunk `(B, C, ACTION_DIM)` in physical units: Euler steps of the velocity from
         noise (r = 0) to r = 1; `generator` seeds the noise, `noise_scale` (default: the
-        config's) scales it (PolicyConfig.noise_scale)."""
+        config's) scales it (PolicyConfig.noise_scale). With `gripper_draws` N > 1 (default:
+        the config's) N chunks are drawn in one batch: the first gives the pose, the median of
+        all N the gripper command at each index (PolicyConfig.gripper_draws)."""
         steps = steps or self.cfg.ode_steps
         scale = self.cfg.noise_scale if noise_scale is None else float(noise_scale)
+        draws = self.cfg.gripper_draws if gripper_draws is None else int(gripper_draws)
+        if draws < 1:
+            raise ValueError(f"gripper_draws must be >= 1, got {draws}")
         context = self.context(batch)
         b = context.shape[0]
-        shape = (b, self.cfg.chunk, ACTION_DIM)
+        if draws > 1:  # draw n of batch row i is row i * draws + n; draw 0 takes the first noise
+            context = context.repeat_interleave(draws, dim=0)
+        shape = (b * draws, self.cfg.chunk, ACTION_DIM)
         # drawn at every scale, so that the generator's stream is the same whatever the scale
         a = scale * torch.randn(shape, generator=generator, device=context.device)
         # the conditionings of all `steps` times are known now: their adaLN modulations are
@@ -310,7 +318,14 @@ class ChunkPolicy(nn.Module):
         for i in range(steps):
             step = [m[:, i : i + 1] for m in modulations]
             a = a + self.trunk(a, positions=self.positions, modulations=step) / steps
-        return self.action_norm.inverse(a)
+        chunks = self.action_norm.inverse(a)
+        if draws == 1:
+            return chunks
+        chunks = chunks.view(b, draws, self.cfg.chunk, ACTION_DIM)
+        chunk = chunks[:, 0].clone()
+        # the lower middle for an even N: a tie between open and closed stays open
+        chunk[..., GRIPPER] = chunks[..., GRIPPER].median(dim=1).values
+        return chunk
 
 
 __all__ = ["ChunkPolicy", "MAX_WORDS"]

@@ -82,6 +82,14 @@ def register(subparsers) -> None:
         "noise's mean, a deterministic chunk near the distribution's mode",
     )
     p.add_argument(
+        "--gripper-draws",
+        type=positive_int,
+        default=None,
+        help="learned policies: chunks drawn per call in one batch; the executed chunk takes "
+        "the first draw's poses and the median of the N draws' gripper commands, a vote on "
+        "when to close (default: the policy run's, 1)",
+    )
+    p.add_argument(
         "--prop-contacts",
         choices=("firm", "soft"),
         default=None,
@@ -129,11 +137,11 @@ def policy_request(args: argparse.Namespace):
     from faf_sim.eval.rollout import LEARNED_POLICIES, PolicyRequest
 
     if args.policy not in LEARNED_POLICIES:
-        inference = (args.ode_steps, args.execute, args.noise_scale)
+        inference = (args.ode_steps, args.execute, args.noise_scale, args.gripper_draws)
         if args.policy_run or args.flow_run or any(v is not None for v in inference):
             raise UserError(
                 f"--policy {args.policy} takes no --policy-run, --flow-run, --ode-steps, "
-                "--execute or --noise-scale"
+                "--execute, --noise-scale or --gripper-draws"
             )
         request = PolicyRequest(args.policy, prop_contacts=args.prop_contacts)
         return request, None, env_physics(**request.env_overrides())
@@ -166,6 +174,7 @@ def policy_request(args: argparse.Namespace):
         args.execute,
         args.noise_scale,
         args.prop_contacts,
+        args.gripper_draws,
     )
     runs = {"policy": run_summary(args.policy_run)}
     if args.flow_run:

@@ -86,6 +86,8 @@ class PolicyRequest:
     # the light props' contacts of the envs (None: the policy's own: a learned one's training
     # data's, the env default for scripted ones)
     prop_contacts: str | None = None
+    # chunks drawn per call whose median gripper command is executed (None: the run's, 1)
+    gripper_draws: int | None = None
 
     def env_overrides(self) -> dict:
         """The env kwargs this request sets over the policy's own (its training data's, or the
@@ -108,6 +110,7 @@ def _learned(request: PolicyRequest) -> PolicySource:
         ode_steps=request.ode_steps,
         execute=request.execute,
         noise_scale=request.noise_scale,
+        gripper_draws=request.gripper_draws,
     )
 
 
