@@ -7,7 +7,8 @@ the expert's commanded position:
 - over `--samples` draws of the starting noise (noise scale 1, the learned distribution): the
   error of their mean (bias), their spread around it (RMS), the median error of one draw, and
   the share of draws that command a close there (gripper > 0.5; its mean over the demos in
-  the summary, the distances' medians);
+  the summary, the distances' medians), and whether their median command closes (a vote of
+  the draws, `eval --gripper-draws`; its mean over the demos in the summary);
 - at each `--noise-scales` value below 1, the same from the same draws scaled (0: one chunk).
 
 On the training demos this separates an underfit chunk (its mean misses the expert's grasp on
@@ -32,6 +33,7 @@ import numpy as np
 from grasp_diagnosis import CARRYING, CLOSE_COMMAND  # scripts/, beside this file
 
 GRIPPER = 9  # index of the gripper in the policy's 10-vector action (agents/policy/actions.py)
+MEANS = ("close_fraction", "vote_closes")  # summarized by their mean over the demos
 
 
 def first_close(actions: np.ndarray) -> int | None:
@@ -68,6 +70,9 @@ def score_demo(model, sample: dict, j: int, true: np.ndarray, samples: int, scal
             "draw_dxy_cm": float(np.median(offsets_cm(pos, true)["dxy_cm"])),
             "draw_d3_cm": float(np.median(offsets_cm(pos, true)["d3_cm"])),
             "close_fraction": float((grip > CLOSE_COMMAND).mean()),
+            # whether the draws' median command closes (torch's median, the lower middle, as
+            # `eval --gripper-draws` takes it): a vote of the draws
+            "vote_closes": float(np.sort(grip)[(len(grip) - 1) // 2] > CLOSE_COMMAND),
         }
     return out
 
@@ -128,9 +133,10 @@ def main(argv=None) -> int:
     for key in rows[0]:
         if not key.startswith("scale_"):
             continue
-        # medians of the distances; the close fraction's mean (at scale 0 each demo's is 0 or 1)
+        # medians of the distances; the close fraction's and the vote's means over the demos
+        # (at scale 0 each demo's is 0 or 1)
         summary[key] = {
-            name: (statistics.fmean if name == "close_fraction" else statistics.median)(
+            name: (statistics.fmean if name in MEANS else statistics.median)(
                 [r[key][name] for r in rows]
             )
             for name in rows[0][key]

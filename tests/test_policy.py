@@ -726,4 +726,6 @@ def test_chunk_at_close_scores_each_demos_close_and_scale_zero_has_no_spread(pol
         grip = demos.actions[start : start + int(demos.num_actions[d]), script.GRIPPER]
         assert grip[row["close_step"]] > 0.5 and not np.any(grip[: row["close_step"]] > 0.5)
         assert row["scale_0"]["spread_cm"] == 0.0 and row["scale_1"]["spread_cm"] > 0.0
+        # at scale 0 every draw is the one chunk: the vote is that chunk's own command
+        assert row["scale_0"]["vote_closes"] == row["scale_0"]["close_fraction"] in (0.0, 1.0)
     assert set(report["median"]) == {"scale_1", "scale_0.5", "scale_0"}

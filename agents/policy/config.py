@@ -78,8 +78,9 @@ class PolicyConfig:
     noise_scale: float = 1.0
     # chunks drawn per call at inference, whose median gripper command each executed chunk
     # takes (its pose is the first draw's): a majority vote on when to close and open, where
-    # one draw closes at a demo's grasp in only about two thirds of the draws
-    # (results/closed_loop/single_task/). 1: the one draw's own command.
+    # one draw closes at a demo's grasp in only about two thirds of the draws. Measured, it
+    # does not make the picks (results/closed_loop/single_task/: 9 draws, 3 of 40 episodes
+    # against 4) and costs 2.7 times the call. 1: the one draw's own command.
     gripper_draws: int = 1
     # the frame of the predicted chunk (agents/policy/actions.py): "episode", the base's frame
     # at reset; "ee", relative to the grasp site's pose when the chunk is predicted. Runs from
