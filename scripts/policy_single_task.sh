@@ -113,6 +113,17 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
       # keep it from the pick? Read: yes if scale 0.5 succeeds in 5 or more episodes more.
       eval_row oracle "13-task-20k@step$step-scale0.5" "$snap" 2000 "$VALID_EPISODES" "$t" \
         --noise-scale 0.5
+      # the gripper by a vote of 9 draws (at step 7200 the hand reaches the fruit and closes in
+      # only 6 of 20 episodes; 62-65% of the draws close at the demos' closes). Read: the vote
+      # helps if it succeeds in 5 or more of the two tasks' episodes more.
+      if (( step >= 7200 )); then
+        eval_row oracle "13-task-20k@step$step-vote9" "$snap" 2000 "$VALID_EPISODES" "$t" \
+          --gripper-draws 9
+        json="$OUT/grasp_13-task-20k@step${step}-vote9_$t.json"
+        [[ -f $json ]] || python scripts/grasp_diagnosis.py --policy oracle --policy-run "$snap" \
+          --tasks "$t" --seeds "2000-$((2000 + VALID_EPISODES - 1))" --goal-cache "$RUNS/goals" \
+          --gripper-draws 9 --json "$json"
+      fi
       json="$OUT/grasp_13-task-20k@step${step}_$t.json"   # where the hand closes
       [[ -f $json ]] || python scripts/grasp_diagnosis.py --policy oracle --policy-run "$snap" \
         --tasks "$t" --seeds "2000-$((2000 + VALID_EPISODES - 1))" --goal-cache "$RUNS/goals" \
@@ -149,6 +160,8 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
     for step in $LONG_SNAPSHOTS; do
       json="$OUT/grasp_13-task-20k@step${step}_$t.json"
       if [[ -f $json ]]; then columns+=("$t, 13 tasks $step of 20k=$json"); fi
+      json="$OUT/grasp_13-task-20k@step${step}-vote9_$t.json"
+      if [[ -f $json ]]; then columns+=("$t, 13 tasks $step of 20k, vote 9=$json"); fi
     done
     columns+=("$t, alone=$OUT/grasp_single_$t.json")
   done
