@@ -6,6 +6,11 @@ point below it before it was ever lifted 5 cm (`drop_cm`: beyond FELL_CM it fell
 table rather than was carried down to a place), and the deepest penetration of
 any of its contacts (`max_penetration_mm`: a light object squeezed into the table by the arm
 sinks into it, and once centimetres deep MuJoCo's soft contact can shoot it off).
+Before the first close (over the whole episode where the hand never closes), the grasp site's
+nearest approach to the object (`nearest_open_*`: its 3-D distance, horizontal and vertical
+offset, step) and the steps it spends open within NEAR_CM horizontally (`open_steps_near`):
+a hand that reaches the grasp pose and stays there open has not decided to close; one that
+never gets there has not reached it.
 The object's pose is read for this diagnosis only (a `--privileged-object` run sees its position).
 
 python scripts/grasp_diagnosis.py --policy oracle --policy-run runs/policy_flow_3600 \
@@ -29,6 +34,7 @@ from faf_sim.eval.success_stats import LIFTED_M  # eval-table's "lifted"
 
 CARRYING = ("BinPicking", "PutFruitOnPlate", "BussingTable", "StackCup", "StackBlock")
 FELL_CM = 20.0  # an object this far below where reset left it is off the table (0.75 m high)
+NEAR_CM = 2.0  # grasp_table.py's "within 2 cm horizontally"
 CLOSE_KEYS = ("close_step", "close_dxy_cm", "close_dz_cm", "target_dxy_cm", "target_dz_cm")
 
 
@@ -74,8 +80,20 @@ def episode(source, env, seed: int) -> dict:
     body = u.carried_body()
     z0 = float(u.data.xipos[body][2])
     close, lift, drop, depth, steps = None, 0.0, 0.0, 0.0, 0
+    nearest, near_steps = None, 0  # the open hand's approach, up to the first close
     while True:
         action = actor.act(obs)
+        if close is None:
+            offset = u.data.site_xpos[u.robot.grasp_site_id] - u.data.xipos[body]
+            d3_cm = 100 * float(np.linalg.norm(offset))
+            near_steps += int(100 * float(np.hypot(*offset[:2])) <= NEAR_CM)
+            if nearest is None or d3_cm < nearest["nearest_open_cm"]:
+                nearest = {
+                    "nearest_open_cm": d3_cm,
+                    "nearest_open_dxy_cm": 100 * float(np.hypot(*offset[:2])),
+                    "nearest_open_dz_cm": 100 * float(offset[2]),
+                    "nearest_open_step": steps,
+                }
         if close is None and float(action[C_GRIPPER]) > CLOSE_COMMAND:
             offset = u.data.site_xpos[u.robot.grasp_site_id] - u.data.xipos[body]
             # where the close's own action puts the grasp site: far from the object, the
@@ -105,6 +123,8 @@ def episode(source, env, seed: int) -> dict:
         "max_penetration_mm": 1000 * depth,
         "start_z_m": z0,
         **(close or dict.fromkeys(CLOSE_KEYS)),
+        **nearest,
+        "open_steps_near": near_steps,
     }
 
 

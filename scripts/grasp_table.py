@@ -3,7 +3,8 @@
 One column per JSON (`LABEL=PATH`), one row per measure, over all the episodes of its tasks:
 how many close the hand, how far from the object (horizontally) the first close is, how many
 lift the object 5 cm or more, how many leave it off the table or pressed 1 cm into a
-surface (JSONs that measured it), how many succeed.
+surface, how near the open hand came to the object before its first close, in the episodes
+that never close and in those that do (JSONs that measured them), how many succeed.
 
     python scripts/grasp_table.py "30 demos=results/.../grasp_demos30.json" \
         "90 demos=results/.../grasp_demos90.json"
@@ -48,6 +49,17 @@ def column(report: dict) -> dict:
         ),
         "successes": str(sum(bool(e["success"]) for e in episodes)),
     }
+    if all("nearest_open_cm" in e for e in episodes):  # JSONs from before did not measure it
+        never = [e for e in episodes if e["close_step"] is None]
+        row["episodes that never close: median nearest approach of the open hand [cm, 3-D]"] = (
+            median([e["nearest_open_cm"] for e in never])
+        )
+        row["episodes that never close: median horizontal offset at that approach [cm]"] = median(
+            [e["nearest_open_dxy_cm"] for e in never]
+        )
+        row["episodes that close: median nearest approach before the first close [cm, 3-D]"] = (
+            median([e["nearest_open_cm"] for e in closes])
+        )
     if all("drop_cm" in e for e in episodes):  # JSONs from before measured neither
         row[f"object fallen ({FELL_CM:.0f} cm or more below its start, never lifted)"] = str(
             sum(e["drop_cm"] <= -FELL_CM for e in episodes)

@@ -98,3 +98,23 @@ def test_grasp_neighbours_measures_bearing_from_the_finger_line():
     assert row["target"] == "block" and row["yaw_freedom_deg"] == 90.0
     assert len(row["neighbours"]) == 2  # three objects on the table, the others parked
     assert row["neighbours"][0]["object"] == "can"
+
+
+def test_grasp_diagnosis_records_the_open_hands_nearest_approach_before_the_close():
+    """scripts/grasp_diagnosis.py's approach record: the scripted expert's open hand comes
+    within 2 cm of the fruit horizontally, no later than its first close, and lifts it."""
+    import gymnasium as gym
+    from run_helpers import load_script
+
+    import faf_sim  # noqa: F401
+    from faf_sim.eval.rollout import PolicyRequest, load_policy
+    from faf_sim.registry import env_id
+
+    diagnosis = load_script("grasp_diagnosis")
+    source = load_policy(PolicyRequest("expert"))
+    env = gym.make(env_id("PutFruitOnPlate"), **source.env_kwargs())
+    row = diagnosis.episode(source, env, 0)
+    env.close()
+    assert row["close_step"] is not None and row["nearest_open_step"] <= row["close_step"]
+    assert row["nearest_open_dxy_cm"] <= diagnosis.NEAR_CM and row["open_steps_near"] >= 1
+    assert row["nearest_open_cm"] < 10.0 and row["lift_cm"] >= 5.0
