@@ -154,6 +154,11 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
   done
   faf-sim eval-table results/prop_contacts/episodes/firm@step1800_*.json \
     "$OUT"/episodes/13-task-20k-all@step*_*.json --common-episodes --json "$OUT/long_all.json"
+  for t in $TASKS; do  # the scripted expert's grasps on the same seeds: where it closes
+    json="$OUT/grasp_expert_$t.json"
+    [[ -f $json ]] || python scripts/grasp_diagnosis.py --policy expert --tasks "$t" \
+      --seeds "2000-$((2000 + VALID_EPISODES - 1))" --json "$json"
+  done
   columns=()  # the closes of the 13-task run at step 1800, of the long run's snapshots, alone
   for t in $TASKS; do
     columns+=("$t, 13 tasks 1800=$OUT/grasp_13-task_$t.json")
@@ -164,6 +169,7 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
       if [[ -f $json ]]; then columns+=("$t, 13 tasks $step of 20k, vote 9=$json"); fi
     done
     columns+=("$t, alone=$OUT/grasp_single_$t.json")
+    columns+=("$t, expert=$OUT/grasp_expert_$t.json")
   done
   python scripts/grasp_table.py "${columns[@]}" > "$OUT/grasps_long.md"
 fi
