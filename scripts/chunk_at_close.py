@@ -32,7 +32,8 @@ from pathlib import Path
 import numpy as np
 from grasp_diagnosis import CARRYING, CLOSE_COMMAND  # scripts/, beside this file
 
-GRIPPER = 9  # index of the gripper in the policy's 10-vector action (agents/policy/actions.py)
+from faf_sim.agents.policy.actions import GRIPPER  # the gripper's index in the 10-vector action
+
 MEANS = ("close_fraction", "vote_closes")  # summarized by their mean over the demos
 
 
