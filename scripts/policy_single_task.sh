@@ -154,6 +154,12 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
   done
   faf-sim eval-table results/prop_contacts/episodes/firm@step1800_*.json \
     "$OUT"/episodes/13-task-20k-all@step*_*.json --common-episodes --json "$OUT/long_all.json"
+  for t in $TASKS; do  # the single-task runs' grasps with today's goals (the BinPicking expert
+    json="$OUT/grasp_single_now_$t.json"  # that makes the Oracle's flow changed at 1eba0cc)
+    [[ -f $json ]] || python scripts/grasp_diagnosis.py --policy oracle \
+      --policy-run "$RUNS/policy_single_$t" --tasks "$t" --seeds "2000-$((2000 + VALID_EPISODES - 1))" \
+      --goal-cache "$RUNS/goals" --json "$json"
+  done
   for t in $TASKS; do  # the scripted expert's grasps on the same seeds: where it closes
     json="$OUT/grasp_expert_$t.json"
     [[ -f $json ]] || python scripts/grasp_diagnosis.py --policy expert --tasks "$t" \
@@ -168,7 +174,7 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
       json="$OUT/grasp_13-task-20k@step${step}-vote9_$t.json"
       if [[ -f $json ]]; then columns+=("$t, 13 tasks $step of 20k, vote 9=$json"); fi
     done
-    columns+=("$t, alone=$OUT/grasp_single_$t.json")
+    columns+=("$t, alone=$OUT/grasp_single_now_$t.json")
     columns+=("$t, expert=$OUT/grasp_expert_$t.json")
   done
   python scripts/grasp_table.py "${columns[@]}" > "$OUT/grasps_long.md"
