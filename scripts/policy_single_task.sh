@@ -71,14 +71,9 @@ if [[ $STAGE == all || $STAGE == eval ]]; then  # validation seeds; the snapshot
 fi
 
 if [[ $STAGE == all || $STAGE == grasp ]]; then  # where the hand closes, both runs, step 1800
-  last=$((2000 + VALID_EPISODES - 1))
   for t in $TASKS; do
-    [[ -f $OUT/grasp_single_$t.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
-      --policy-run "$RUNS/policy_single_$t" --tasks "$t" --seeds "2000-$last" \
-      --goal-cache "$RUNS/goals" --json "$OUT/grasp_single_$t.json" &
-    [[ -f $OUT/grasp_13-task_$t.json ]] || python scripts/grasp_diagnosis.py --policy oracle \
-      --policy-run "$MULTI_RUN" --tasks "$t" --seeds "2000-$last" \
-      --goal-cache "$RUNS/goals" --json "$OUT/grasp_13-task_$t.json" &
+    grasp_tasks_once "$OUT/grasp_single_$t.json" "$RUNS/policy_single_$t" "$t" &
+    grasp_tasks_once "$OUT/grasp_13-task_$t.json" "$MULTI_RUN" "$t" &
     wait
   done
 fi
@@ -119,15 +114,10 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
       if (( step >= 7200 )); then
         eval_row oracle "13-task-20k@step$step-vote9" "$snap" 2000 "$VALID_EPISODES" "$t" \
           --gripper-draws 9
-        json="$OUT/grasp_13-task-20k@step${step}-vote9_$t.json"
-        [[ -f $json ]] || python scripts/grasp_diagnosis.py --policy oracle --policy-run "$snap" \
-          --tasks "$t" --seeds "2000-$((2000 + VALID_EPISODES - 1))" --goal-cache "$RUNS/goals" \
-          --gripper-draws 9 --json "$json"
+        grasp_tasks_once "$OUT/grasp_13-task-20k@step${step}-vote9_$t.json" "$snap" "$t" \
+          --gripper-draws 9
       fi
-      json="$OUT/grasp_13-task-20k@step${step}_$t.json"   # where the hand closes
-      [[ -f $json ]] || python scripts/grasp_diagnosis.py --policy oracle --policy-run "$snap" \
-        --tasks "$t" --seeds "2000-$((2000 + VALID_EPISODES - 1))" --goal-cache "$RUNS/goals" \
-        --json "$json"
+      grasp_tasks_once "$OUT/grasp_13-task-20k@step${step}_$t.json" "$snap" "$t"  # its closes
       for split in train:"$DATA" valid:"$DATA_VAL"; do  # and its chunk at each demo's close
         chunk_once "$OUT/chunk_13-task-20k@step${step}_${t}_${split%%:*}.json" "$snap" \
           "${split#*:}" "$t"
@@ -155,10 +145,8 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
   faf-sim eval-table results/prop_contacts/episodes/firm@step1800_*.json \
     "$OUT"/episodes/13-task-20k-all@step*_*.json --common-episodes --json "$OUT/long_all.json"
   for t in $TASKS; do  # the single-task runs' grasps with today's goals (the BinPicking expert
-    json="$OUT/grasp_single_now_$t.json"  # that makes the Oracle's flow changed at 1eba0cc)
-    [[ -f $json ]] || python scripts/grasp_diagnosis.py --policy oracle \
-      --policy-run "$RUNS/policy_single_$t" --tasks "$t" --seeds "2000-$((2000 + VALID_EPISODES - 1))" \
-      --goal-cache "$RUNS/goals" --json "$json"
+    # that makes the Oracle's flow changed at 1eba0cc)
+    grasp_tasks_once "$OUT/grasp_single_now_$t.json" "$RUNS/policy_single_$t" "$t"
   done
   for t in $TASKS; do  # the scripted expert's grasps on the same seeds: where it closes
     json="$OUT/grasp_expert_$t.json"
