@@ -25,6 +25,8 @@
 #   STAGE=long-eval bash scripts/policy_single_task.sh  # only those evaluations, of the
 #       snapshots written so far (while the long run is stopped: it takes both cores), and each
 #       snapshot on all 13 tasks' first 5 validation seeds
+#   STAGE=cross bash scripts/policy_single_task.sh  # PutFruitOnPlate: the single-task run and
+#       the long run's step 7200 each drive, the other is asked at its states (~20 min)
 #
 # The two trainings run side by side at one thread each (two 1-thread jobs share 2 cores well).
 # Every step resumes: the trainings from their --out, the evals one JSON per row and task.
@@ -166,6 +168,19 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
     columns+=("$t, expert=$OUT/grasp_expert_$t.json")
   done
   python scripts/grasp_table.py "${columns[@]}" > "$OUT/grasps_long.md"
+fi
+
+if [[ $STAGE == cross ]]; then  # would the other run close here? (scripts/gripper_cross.py)
+  snap="$LONG_RUN/snapshots/policy_flow_firm_20k_step7200"
+  for t in PutFruitOnPlate; do  # each run drives, the other is asked at its states
+    for pair in "single:$RUNS/policy_single_$t:$snap" "13-task:$snap:$RUNS/policy_single_$t"; do
+      IFS=: read -r name driver other <<< "$pair"
+      json="$OUT/cross_${name}_drives_$t.json"
+      [[ -f $json ]] || python scripts/gripper_cross.py --driver "$driver" --other "$other" \
+        --tasks "$t" --seeds "2000-$((2000 + VALID_EPISODES - 1))" --draws 5 \
+        --goal-cache "$RUNS/goals" --json "$json"
+    done
+  done
 fi
 
 if [[ $STAGE == all || $STAGE == table ]]; then  # paired on the same episodes

@@ -408,6 +408,47 @@ def test_eval_ode_steps_reach_every_chunk_and_change_it(policy_data, tmp_path):
         load_policy(PolicyRequest("oracle", str(run), execute=17))
 
 
+def test_gripper_cross_draws_leave_the_episode_chunks_as_eval_draws_them(policy_data, tmp_path):
+    """scripts/gripper_cross.py's extra draws come from their own generator: after them the
+    actor's next chunk is the one a plain actor of the same seed predicts first, and the share
+    counts the draws whose executed actions command a close."""
+    from run_helpers import load_script
+
+    from faf_sim.eval.rollout import PolicyRequest, load_policy
+
+    cross = load_script("gripper_cross")
+    run = tmp_path / "run"
+    train_policy(tiny("flow", steps=1), policy_data, run, progress=False)
+    source = load_policy(PolicyRequest("oracle", str(run)))
+    demos = load_policy_demos(policy_data, source.cfg)
+    batch = {k: v[None] for k, v in PolicyDataset(demos, source.cfg)[5].items() if k != "actions"}
+
+    def actor():
+        a = EpisodeActor.__new__(EpisodeActor)  # the chunk path only, no env
+        a.policy, a.cfg, a.call_ms = source, source.cfg, []
+        a.frame = A.EpisodeFrame(0.0, 0.0, 0.0)
+        a.generator = torch.Generator().manual_seed(3)
+        a.observation_batch = lambda obs: batch
+        return a
+
+    plain, crossed = actor(), actor()
+    share = cross.close_share(crossed, {}, 4, torch.Generator().manual_seed(99))
+    assert share in (0.0, 0.25, 0.5, 0.75, 1.0) and len(crossed.call_ms) == 4
+    assert np.array_equal(crossed.predict_chunk({}), plain.predict_chunk({}))
+    # an always-closing or never-closing gripper gives shares 1 and 0
+    for value, expect in ((1.0, 1.0), (0.0, 0.0)):
+        always = actor()
+        chunk = always.predict_chunk
+
+        def fixed(obs, chunk=chunk, value=value):
+            c = chunk(obs)
+            c[:, -1] = value
+            return c
+
+        always.predict_chunk = fixed
+        assert cross.close_share(always, {}, 2, torch.Generator().manual_seed(0)) == expect
+
+
 def test_policy_prediction_is_seeded(policy_data):
     cfg = tiny("flow")
     demos = load_policy_demos(policy_data, cfg)
