@@ -107,13 +107,17 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
       [[ -d $snap ]] || continue
       eval_row oracle "13-task-20k@step$step" "$snap" 2000 "$VALID_EPISODES" "$t"
       # narrower draws: do the 13-task run's wide chunks (3 cm spread at the close, alone 1.2)
-      # keep it from the pick? Read: yes if scale 0.5 succeeds in 5 or more episodes more.
-      eval_row oracle "13-task-20k@step$step-scale0.5" "$snap" 2000 "$VALID_EPISODES" "$t" \
-        --noise-scale 0.5
+      # keep it from the pick? Read: yes if scale 0.5 succeeds in 5 or more episodes more. It
+      # did not at steps 3600, 7200 and 10800, nor the vote below at 7200 and 10800: later
+      # snapshots are scored without them.
+      if (( step <= 10800 )); then
+        eval_row oracle "13-task-20k@step$step-scale0.5" "$snap" 2000 "$VALID_EPISODES" "$t" \
+          --noise-scale 0.5
+      fi
       # the gripper by a vote of 9 draws (at step 7200 the hand reaches the fruit and closes in
       # only 6 of 20 episodes; 62-65% of the draws close at the demos' closes). Read: the vote
       # helps if it succeeds in 5 or more of the two tasks' episodes more.
-      if (( step >= 7200 )); then
+      if (( step >= 7200 && step <= 10800 )); then
         eval_row oracle "13-task-20k@step$step-vote9" "$snap" 2000 "$VALID_EPISODES" "$t" \
           --gripper-draws 9
         grasp_tasks_once "$OUT/grasp_13-task-20k@step${step}-vote9_$t.json" "$snap" "$t" \
