@@ -187,6 +187,16 @@ def test_bad_arguments_exit_2(tmp_path, capsys, extra, message):
     assert message in capsys.readouterr().err
 
 
+def test_no_progress_leaves_the_bar_out_of_stderr(tmp_path, capsys):
+    """`eval --no-progress`: the episodes and report as without it, no tqdm bar on stderr."""
+    args = ["--policy", "random", "--episodes", "1"]
+    quiet = eval_json(tmp_path, *args, "--no-progress", name="quiet.json")
+    assert "eval random" not in capsys.readouterr().err
+    loud = eval_json(tmp_path, *args, name="loud.json")
+    assert "eval random" in capsys.readouterr().err
+    assert without_wall_time(quiet["episodes"]) == without_wall_time(loud["episodes"])
+
+
 def test_all_without_benchmark_tasks_says_so(tmp_path, capsys, monkeypatch):
     import faf_sim.registry as registry
 

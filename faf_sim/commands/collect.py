@@ -105,7 +105,9 @@ def register(subparsers) -> None:
         help="correlation time of --action-noise [s]",
     )
     p.add_argument("--compression", default="gzip", choices=("gzip", "lzf", "none"))
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(  # --no-progress as in eval and train-*; --quiet its older name
+        "--no-progress", "--quiet", dest="quiet", action="store_true", help="no progress bar"
+    )
     p.set_defaults(func=run)
 
 

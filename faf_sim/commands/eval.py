@@ -103,6 +103,7 @@ def register(subparsers) -> None:
     p.add_argument("--episodes", type=positive_int, default=20, help="episodes per task")
     p.add_argument("--seed-start", type=int, default=0, help="first seed S")
     p.add_argument("--workers", type=positive_int, default=1, help="processes (spawn)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
         "--shard",
         type=shard,
@@ -218,7 +219,7 @@ def run(args: argparse.Namespace) -> int:
     jobs = [(name, seed) for name in names for seed in seeds]
     commit = git_commit()  # read before the run: the code the episodes ran on
     start = time.perf_counter()
-    results = run_episodes(request, jobs, args.workers, video_dir)
+    results = run_episodes(request, jobs, args.workers, video_dir, progress=not args.no_progress)
     episodes = [r.to_dict() for r in results]
     summary = summarize_episodes(episodes, names)
     report: dict[str, Any] = {

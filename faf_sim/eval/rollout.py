@@ -307,8 +307,10 @@ def run_episodes(
     jobs: Sequence[tuple[str, int]],
     workers: int = 1,
     video_dir: str | Path | None = None,
+    progress: bool = True,
 ) -> list[EpisodeResult]:
-    """EpisodeResults of `jobs` ((task, seed) pairs), in their order, with a tqdm bar.
+    """EpisodeResults of `jobs` ((task, seed) pairs), in their order, with a tqdm bar
+    (`progress=False`: none, for logs of long studies).
 
     workers > 1 runs them in that many "spawn" processes, each with its own envs; the results
     are the same as with one.
@@ -317,7 +319,9 @@ def run_episodes(
 
     results: dict[tuple[str, int], EpisodeResult] = {}
     name = policy.name if isinstance(policy, PolicyRequest) else policy
-    bar = tqdm(total=len(jobs), desc=f"eval {name}", unit="ep", file=sys.stderr)
+    bar = tqdm(
+        total=len(jobs), desc=f"eval {name}", unit="ep", file=sys.stderr, disable=not progress
+    )
     successes = 0
 
     def record(result: EpisodeResult) -> None:
