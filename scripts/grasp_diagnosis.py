@@ -72,6 +72,16 @@ def deepest_contact_m(u, body: int) -> float:
     return depth
 
 
+def grasp_offset_cm(u, body: int) -> dict:
+    """The grasp site's offset from `body`'s centre of mass now [cm]: horizontal, vertical, 3-D."""
+    offset = u.data.site_xpos[u.robot.grasp_site_id] - u.data.xipos[body]
+    return {
+        "dxy_cm": 100 * float(np.hypot(*offset[:2])),
+        "dz_cm": 100 * float(offset[2]),
+        "d3_cm": 100 * float(np.linalg.norm(offset)),
+    }
+
+
 def episode(source, env, seed: int) -> dict:
     """One episode of `source` on `env` from `reset(seed)`, with the close and lift record."""
     obs, info = env.reset(seed=seed, options=source.reset_options() or None)
@@ -84,25 +94,23 @@ def episode(source, env, seed: int) -> dict:
     while True:
         action = actor.act(obs)
         if close is None:
-            offset = u.data.site_xpos[u.robot.grasp_site_id] - u.data.xipos[body]
-            d3_cm = 100 * float(np.linalg.norm(offset))
-            near_steps += int(100 * float(np.hypot(*offset[:2])) <= NEAR_CM)
-            if nearest is None or d3_cm < nearest["nearest_open_cm"]:
+            offset = grasp_offset_cm(u, body)
+            near_steps += int(offset["dxy_cm"] <= NEAR_CM)
+            if nearest is None or offset["d3_cm"] < nearest["nearest_open_cm"]:
                 nearest = {
-                    "nearest_open_cm": d3_cm,
-                    "nearest_open_dxy_cm": 100 * float(np.hypot(*offset[:2])),
-                    "nearest_open_dz_cm": 100 * float(offset[2]),
+                    "nearest_open_cm": offset["d3_cm"],
+                    "nearest_open_dxy_cm": offset["dxy_cm"],
+                    "nearest_open_dz_cm": offset["dz_cm"],
                     "nearest_open_step": steps,
                 }
         if close is None and float(action[C_GRIPPER]) > CLOSE_COMMAND:
-            offset = u.data.site_xpos[u.robot.grasp_site_id] - u.data.xipos[body]
             # where the close's own action puts the grasp site: far from the object, the
             # chunk aims wrong; near it while the hand is not, the hand lags and the close is early
             target = np.asarray(action[:3], dtype=np.float64) - u.data.xipos[body]
             close = {
                 "close_step": steps,
-                "close_dxy_cm": 100 * float(np.hypot(*offset[:2])),
-                "close_dz_cm": 100 * float(offset[2]),
+                "close_dxy_cm": offset["dxy_cm"],
+                "close_dz_cm": offset["dz_cm"],
                 "target_dxy_cm": 100 * float(np.hypot(*target[:2])),
                 "target_dz_cm": 100 * float(target[2]),
             }

@@ -19,12 +19,20 @@ python scripts/gripper_cross.py --driver runs/policy_single_PutFruitOnPlate \
 from __future__ import annotations
 
 import argparse
+import itertools
 import statistics
 from pathlib import Path
 
 import numpy as np
 import torch
-from grasp_diagnosis import C_GRIPPER, CLOSE_COMMAND, carrying_tasks, seed_range, write_report
+from grasp_diagnosis import (
+    C_GRIPPER,
+    CLOSE_COMMAND,
+    carrying_tasks,
+    grasp_offset_cm,
+    seed_range,
+    write_report,
+)
 
 BINS_CM = (0.0, 2.0, 3.0, 4.0, 6.0, 10.0)  # the grasp site's 3-D distance from the object
 DRAW_SEED = 10_007  # the extra draws' generator: seed * DRAW_SEED, apart from the episode's own
@@ -50,15 +58,12 @@ def episode(driver, other, env, seed: int, draws: int) -> dict:
     u = env.unwrapped
     body = u.carried_body()
     calls, closed, success = [], None, False
-    for step in range(10_000):
+    for step in itertools.count():  # until the env ends the episode
         if closed is None and not actor.queue:  # a call of the driver's, before its close
-            offset = u.data.site_xpos[u.robot.grasp_site_id] - u.data.xipos[body]
             calls.append(
                 {
                     "step": step,
-                    "dxy_cm": 100 * float(np.hypot(*offset[:2])),
-                    "dz_cm": 100 * float(offset[2]),
-                    "d3_cm": 100 * float(np.linalg.norm(offset)),
+                    **grasp_offset_cm(u, body),
                     "driver": close_share(actor, obs, draws, generators[0]),
                     "other": close_share(peer, obs, draws, generators[1]),
                 }

@@ -373,6 +373,17 @@ def test_bad_runs_are_refused_before_any_episode(policy_data, tmp_path):
         check_runs("oracle", policy_run)
 
 
+def chunk_actor(source, batch: dict, seed: int) -> EpisodeActor:
+    """An EpisodeActor of `source` on its chunk path only (no env): every observation is
+    `batch`, the episode frame is the world's, its generator is seeded with `seed`."""
+    actor = EpisodeActor.__new__(EpisodeActor)
+    actor.policy, actor.cfg, actor.call_ms = source, source.cfg, []
+    actor.frame = A.EpisodeFrame(0.0, 0.0, 0.0)
+    actor.generator = torch.Generator().manual_seed(seed)
+    actor.observation_batch = lambda obs: batch
+    return actor
+
+
 def test_eval_ode_steps_reach_every_chunk_and_change_it(policy_data, tmp_path):
     """`eval --ode-steps K` (PolicyRequest.ode_steps) makes each chunk with K Euler steps of
     the run's model, not with its config's; without it the config's are used."""
@@ -386,12 +397,7 @@ def test_eval_ode_steps_reach_every_chunk_and_change_it(policy_data, tmp_path):
 
     def chunk(ode_steps):
         source = load_policy(PolicyRequest("oracle", str(run), ode_steps=ode_steps))
-        actor = EpisodeActor.__new__(EpisodeActor)  # the chunk path only, no env
-        actor.policy, actor.cfg, actor.call_ms = source, source.cfg, []
-        actor.frame = A.EpisodeFrame(0.0, 0.0, 0.0)
-        actor.generator = torch.Generator().manual_seed(0)
-        actor.observation_batch = lambda obs: batch
-        return actor.predict_chunk({}), source.model
+        return chunk_actor(source, batch, 0).predict_chunk({}), source.model
 
     one, model = chunk(1)
     default, _ = chunk(None)
@@ -423,26 +429,18 @@ def test_gripper_cross_draws_leave_the_episode_chunks_as_eval_draws_them(policy_
     demos = load_policy_demos(policy_data, source.cfg)
     batch = {k: v[None] for k, v in PolicyDataset(demos, source.cfg)[5].items() if k != "actions"}
 
-    def actor():
-        a = EpisodeActor.__new__(EpisodeActor)  # the chunk path only, no env
-        a.policy, a.cfg, a.call_ms = source, source.cfg, []
-        a.frame = A.EpisodeFrame(0.0, 0.0, 0.0)
-        a.generator = torch.Generator().manual_seed(3)
-        a.observation_batch = lambda obs: batch
-        return a
-
-    plain, crossed = actor(), actor()
+    plain, crossed = chunk_actor(source, batch, 3), chunk_actor(source, batch, 3)
     share = cross.close_share(crossed, {}, 4, torch.Generator().manual_seed(99))
     assert share in (0.0, 0.25, 0.5, 0.75, 1.0) and len(crossed.call_ms) == 4
     assert np.array_equal(crossed.predict_chunk({}), plain.predict_chunk({}))
     # an always-closing or never-closing gripper gives shares 1 and 0
     for value, expect in ((1.0, 1.0), (0.0, 0.0)):
-        always = actor()
+        always = chunk_actor(source, batch, 3)
         chunk = always.predict_chunk
 
         def fixed(obs, chunk=chunk, value=value):
             c = chunk(obs)
-            c[:, -1] = value
+            c[:, cross.C_GRIPPER] = value
             return c
 
         always.predict_chunk = fixed
