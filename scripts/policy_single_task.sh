@@ -20,13 +20,18 @@
 #   bash scripts/policy_single_task.sh               # all of it (~2 h on a 2-core machine)
 #   STAGE=eval bash scripts/policy_single_task.sh    # only the evaluations
 #   STAGE=long bash scripts/policy_single_task.sh    # not in `all`: the 13-task preset with as
-#       many passes per sample as the single-task runs (20,000 steps, ~8 h at 2 threads;
-#       resumable), its snapshots every 3600 steps on the same validation episodes
+#       many passes per sample as the single-task runs (a 20,000-step schedule at 2 threads,
+#       resumable; stopped at step 14400, ~7 h, by the rule fixed before that snapshot:
+#       LONG_STOP=20000 trains it out), its snapshots every 3600 steps on the same episodes
 #   STAGE=long-eval bash scripts/policy_single_task.sh  # only those evaluations, of the
 #       snapshots written so far (while the long run is stopped: it takes both cores), and each
 #       snapshot on all 13 tasks' first 5 validation seeds
 #   STAGE=cross bash scripts/policy_single_task.sh  # PutFruitOnPlate: the single-task run and
 #       the long run's step 7200 each drive, the other is asked at its states (~20 min)
+#   TASKS="BussingTable StackCup StackBlock" STAGE=train bash scripts/policy_single_task.sh
+#   TASKS="BussingTable StackCup StackBlock" STAGE=eval bash scripts/policy_single_task.sh
+#       # the other three carrying tasks alone (the long run's step-14400 rule), beside the
+#       # 13-task run on their validation episodes
 #
 # The two trainings run side by side at one thread each (two 1-thread jobs share 2 cores well).
 # Every step resumes: the trainings from their --out, the evals one JSON per row and task.
@@ -95,9 +100,18 @@ fi
 
 LONG_RUN="$RUNS/policy_flow_firm_20k"
 LONG_SNAPSHOTS="3600 7200 10800 14400"
+# At step 14400 neither of the rules fixed before it (README) said the closed loop still rises:
+# the run stops there. Its checkpoint is kept; LONG_STOP=20000 trains it out.
+LONG_STOP=${LONG_STOP:-14400}
+long_finished() {  # has the long run trained its 20,000 steps?
+  [[ -f $LONG_RUN/train_summary.json ]] && python -c "import json, sys
+s = json.load(open('$LONG_RUN/train_summary.json'))
+sys.exit(s['step'] != s.get('steps', s['step']))"
+}
 if [[ $STAGE == long ]]; then  # does one 13-task network get there with the same passes?
   faf-sim train-policy --cond flow --data "$DATA" --preset cpu --steps 20000 \
-    --snapshot-steps "${LONG_SNAPSHOTS// /,}" --out "$LONG_RUN" --threads 2 --no-progress
+    --snapshot-steps "${LONG_SNAPSHOTS// /,}" --stop-after "$LONG_STOP" --out "$LONG_RUN" \
+    --threads 2 --no-progress
 fi
 
 if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so far, the last
@@ -129,7 +143,7 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
           "${split#*:}" "$t"
       done
     done
-    if [[ -f $LONG_RUN/train_summary.json ]]; then
+    if long_finished; then
       eval_row oracle "13-task-20k@step20000" "$LONG_RUN" 2000 "$VALID_EPISODES" "$t"
     fi
   done
@@ -141,7 +155,7 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
     snap="$LONG_RUN/snapshots/policy_flow_firm_20k_step$step"
     if [[ $step == 20000 ]]; then  # the last checkpoint, once the run has finished
       snap=$LONG_RUN
-      [[ -f $LONG_RUN/train_summary.json ]] || continue
+      long_finished || continue
     fi
     [[ -d $snap ]] || continue
     for t in $BENCHMARK_TASKS; do

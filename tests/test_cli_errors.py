@@ -90,6 +90,10 @@ MISTAKES = [
         "train-flow --data {data} --preset tiny --steps 4 --snapshot-steps 2,4 --out {new}",
         "--snapshot-steps 4: not in 1..3",
     ),
+    (
+        "train-flow --data {data} --preset tiny --steps 4 --stop-after 5 --out {new}",
+        "--stop-after 5: beyond the run's 4 steps",
+    ),
     ("train-flow --data {data} --zero-shot-tasks Nope --out {new}", "unknown task 'Nope'"),
     ("train-flow --data {data} --zero-shot-tasks BinPicking --out {new}", "none is left to train"),
     ("train-flow --data {data} --resnet-weights {new}/w.pt --out {new}", "no such file"),
@@ -235,6 +239,7 @@ MISTAKES = [
     ("train-policy --data {data} --batch-size 0 --out {new}", "argument --batch-size: 0 is not"),
     ("train-policy --data {data} --flow-noise-prob 2 --out {new}", "2.0 is not in [0, 1]"),
     ("train-policy --data {data} --steps 5 --snapshot-steps 9 --out {new}", "not in 1..4"),
+    ("train-policy --data {data} --steps 5 --stop-after 6 --out {new}", "beyond the run's 5"),
     ("train-policy --data {data} --out {file}", "--out {file}: is a file, not a directory"),
     ("train-policy --data {data} --cameras eye --out {new}", "name distinct cameras of"),
     ("train-policy --data {data} --resnet-weights {new}/w.pt --out {new}", "no such file"),
@@ -422,3 +427,5 @@ def test_a_finished_run_rerun_says_it_had_nothing_to_train_not_a_nan_loss():
     )
     again = summary_line("faf", {"step": 30, "loss": float("nan"), "steps_run": 0})
     assert again == "faf: trained to step 30 already, nothing left to train"
+    stopped = summary_line("faf", {"step": 20, "steps": 30, "loss": 0.5, "steps_run": 20})
+    assert stopped.endswith("stopped at step 20 of 30, rerun without --stop-after to go on")

@@ -314,6 +314,22 @@ def test_checkpoint_steps_between_log_rows_train_through(data_dir, tmp_path):
     assert [s for s, _ in _log_steps_and_losses(tmp_path / "run" / "loss.csv")] == [3, 4]
 
 
+def test_cli_stop_after_ends_the_call_and_a_rerun_goes_on(tmp_path, monkeypatch, capsys):
+    """--stop-after: the call ends at that step of the --steps schedule, checkpointed and
+    saying so; the same command without it trains on to the schedule's end."""
+    monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
+    run = tmp_path / "faf"
+    argv = ["train-flow", "--method", "faf", "--data", "synthetic:32:3", "--preset", "tiny"]
+    argv += ["--steps", "3", "--no-progress", "--out", str(run)]
+    assert main([*argv, "--stop-after", "2"]) == 0
+    assert "stopped at step 2 of 3, rerun without --stop-after" in capsys.readouterr().out
+    assert torch.load(run / CHECKPOINT_NAME, weights_only=False)["step"] == 2
+    assert json.loads((run / "train_summary.json").read_text())["steps"] == 3
+    assert main(argv) == 0
+    assert "trained faf to step 3, last loss" in capsys.readouterr().out
+    assert torch.load(run / CHECKPOINT_NAME, weights_only=False)["step"] == 3
+
+
 def test_cli_train_eval_show_end_to_end(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
     data = "synthetic:32:3"

@@ -96,8 +96,9 @@ def train(
     progress: bool = True,
     snapshot_steps=(),
 ) -> dict:
-    """Train (or resume) the run in `out_dir`; returns `{"step", "loss", "steps_run"}` at the
-    end (`steps_run`: the steps this call trained; `loss` NaN when it trained none).
+    """Train (or resume) the run in `out_dir`; returns `{"step", "steps", "loss", "steps_run"}`
+    at the end (`steps`: the run's schedule, more than `step` after a `stop_after`;
+    `steps_run`: the steps this call trained; `loss` NaN when it trained none).
 
     cfg: the run's config, a frozen dataclass with `train` (a TrainConfig), `to_dict()` and
         `to_json(path)`; a resume with another config is refused.
@@ -151,9 +152,7 @@ def train(
     model = build_model().to(device)
     ema = EMA(model, tc.ema_decay)
     fused = torch.device(device).type in ("cpu", "cuda")  # one kernel for all tensors: ~7x faster
-    opt = torch.optim.AdamW(
-        model.parameters(), lr=tc.lr, weight_decay=tc.weight_decay, fused=fused
-    )
+    opt = torch.optim.AdamW(model.parameters(), lr=tc.lr, weight_decay=tc.weight_decay, fused=fused)
     sched = torch.optim.lr_scheduler.LambdaLR(
         opt, lambda s: lr_factor(s, tc.warmup_steps, tc.steps)
     )
@@ -270,7 +269,7 @@ def train(
             if step >= end:
                 break
     bar.close()
-    summary = {"step": step, "loss": last_loss, "steps_run": step - first_step}
+    summary = {"step": step, "steps": tc.steps, "loss": last_loss, "steps_run": step - first_step}
     if torch.device(device).type == "cuda":  # what a GPU run needs to know before scaling up
         summary["max_memory_allocated_gib"] = torch.cuda.max_memory_allocated(device) / 2**30
     if rank == 0 and summary["steps_run"]:  # a call that trained nothing keeps the record

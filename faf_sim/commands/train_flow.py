@@ -171,6 +171,7 @@ def check_resumes_same_data(out: Path, record: dict) -> None:
     if (out / "checkpoint.pt").exists():
         require_checkpoint(out, "--out")
 
+
 def _differences(saved: dict, new: dict, prefix: str = "") -> list[str]:
     """The dotted settings where two config dicts differ: "train.steps 4 (run: 2)"."""
     out = []
@@ -206,6 +207,7 @@ def run(args: argparse.Namespace) -> int:
         device=args.device,
         progress=not args.no_progress,
         snapshot_steps=args.snapshot_steps,
+        stop_after=args.stop_after,
         data=data,
     )
     print(summary_line(args.method, summary))

@@ -206,6 +206,7 @@ def run(args: argparse.Namespace) -> int:
         device=args.device,
         progress=not args.no_progress,
         snapshot_steps=args.snapshot_steps,
+        stop_after=args.stop_after,
         split=args.split,
         prepared=prepared,
         extra_dirs=args.extra_data,

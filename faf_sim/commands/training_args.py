@@ -21,7 +21,7 @@ TRAIN_OVERRIDES = ("steps", "batch_size", "lr", "warmup_steps", "seed", "num_wor
 
 def add_training_arguments(p: argparse.ArgumentParser, snapshot_help: str) -> None:
     """--steps, --batch-size, --lr, --warmup-steps, --shift-px, --seed, --num-workers,
-    --resnet-weights, --device, --threads, --snapshot-steps and --no-progress."""
+    --resnet-weights, --device, --threads, --snapshot-steps, --stop-after and --no-progress."""
     p.add_argument("--steps", type=positive_int, default=None, help="override the preset's steps")
     p.add_argument(
         "--batch-size", type=positive_int, default=None, help="override the global batch"
@@ -53,6 +53,15 @@ def add_training_arguments(p: argparse.ArgumentParser, snapshot_help: str) -> No
         help="comma list of steps at which to keep the run as it is then, in OUT/snapshots/ "
         f"({snapshot_help})",
     )
+    p.add_argument(
+        "--stop-after",
+        type=positive_int,
+        default=None,
+        metavar="STEP",
+        help="end this call at STEP of the run's --steps, checkpointed; the learning-rate "
+        "schedule stays that of --steps, and a rerun without it (or with a later STEP) goes on "
+        "where it stopped, as the uninterrupted run would",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -62,18 +71,28 @@ def train_overrides(args: argparse.Namespace) -> dict:
 
 
 def check_snapshot_steps(args: argparse.Namespace, steps: int) -> None:
-    """UserError for --snapshot-steps outside 1..steps−1 (the last step is the run itself)."""
+    """UserError for --snapshot-steps outside 1..steps−1 (the last step is the run itself) and
+    a --stop-after beyond the run's steps."""
     outside = [s for s in args.snapshot_steps if s >= steps]
     if outside:
         raise UserError(
             f"--snapshot-steps {','.join(map(str, outside))}: not in 1..{steps - 1} (step "
             f"{steps}, the last, is the run itself)"
         )
+    if args.stop_after is not None and args.stop_after > steps:
+        raise UserError(f"--stop-after {args.stop_after}: beyond the run's {steps} steps")
 
 
 def summary_line(what: str, summary: dict) -> str:
     """The last line of train-flow / train-policy: the step reached and the last batch's loss,
     or, for a run that had reached its steps before this call, that nothing was trained."""
+    steps = summary.get("steps", summary["step"])  # the schedule's; more after --stop-after
+    of_steps = f" of {steps}" if summary["step"] < steps else ""
     if not summary["steps_run"]:
-        return f"{what}: trained to step {summary['step']} already, nothing left to train"
-    return f"trained {what} to step {summary['step']}, last loss {summary['loss']:.5f}"
+        return f"{what}: trained to step {summary['step']}{of_steps} already, nothing left to train"
+    line = f"trained {what} to step {summary['step']}, last loss {summary['loss']:.5f}"
+    if of_steps:  # --stop-after
+        line += (
+            f"; stopped at step {summary['step']}{of_steps}, rerun without --stop-after to go on"
+        )
+    return line
