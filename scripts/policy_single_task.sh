@@ -28,6 +28,8 @@
 #       snapshot on all 13 tasks' first 5 validation seeds
 #   STAGE=cross bash scripts/policy_single_task.sh  # PutFruitOnPlate: the single-task run and
 #       the long run's step 7200 each drive, the other is asked at its states (~20 min)
+#   STAGE=long-report bash scripts/policy_single_task.sh  # the long run where it stopped, as the
+#       Oracle on the report seeds 1000-1019 of all 13 tasks, beside the committed table's (~25 min)
 #   TASKS="BussingTable StackCup StackBlock" STAGE=train bash scripts/policy_single_task.sh
 #   TASKS="BussingTable StackCup StackBlock" STAGE=eval bash scripts/policy_single_task.sh
 #       # the other three carrying tasks alone (the long run's step-14400 rule), beside the
@@ -186,6 +188,20 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
     columns+=("$t, expert=$OUT/grasp_expert_$t.json")
   done
   python scripts/grasp_table.py "${columns[@]}" > "$OUT/grasps_long.md"
+fi
+
+if [[ $STAGE == long-report ]]; then  # where it stopped, as the Oracle on the report seeds
+  # 1000-1019 (13 x 20 episodes, the committed table's; chosen by no report seed: the run's last
+  # checkpoint, stopped by its validation rule), paired with that table's Oracle (the 1800-step
+  # run on the soft-contact demos, results/closed_loop/cpu_64px/)
+  snap="$LONG_RUN/snapshots/policy_flow_firm_20k_step$LONG_STOP"
+  [[ $LONG_STOP == 20000 ]] && snap=$LONG_RUN
+  for t in $BENCHMARK_TASKS; do
+    eval_row oracle "report-13-task-20k@step$LONG_STOP" "$snap" 1000 20 "$t"
+  done
+  faf-sim eval-table results/closed_loop/cpu_64px/episodes/oracle_*.json \
+    "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
+    --json "$OUT/report.json"
 fi
 
 if [[ $STAGE == cross ]]; then  # would the other run close here? (scripts/gripper_cross.py)
