@@ -82,9 +82,10 @@ def _vertical_text(img, text: str, x_centre: int, y_top: int, scale=0.45, thickn
 
 
 def _whisker(img, u: int, v_lo: int, v_hi: int, half: int, color=BLACK) -> None:
-    """An error bar from v_lo to v_hi with caps, on a white halo so it shows on any bar."""
+    """An error bar from v_lo to v_hi, its caps on a white halo so they show on any bar. The
+    vertical line has none: a 3 px white line down a bar's middle reads as two bars."""
+    cv2.line(img, (u, v_lo), (u, v_hi), color, 1)
     for c, width in (((255, 255, 255), 3), (color, 1)):
-        cv2.line(img, (u, v_lo), (u, v_hi), c, width)
         for v in (v_lo, v_hi):
             cv2.line(img, (u - half, v), (u + half, v), c, width)
 
