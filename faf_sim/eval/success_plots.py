@@ -131,7 +131,9 @@ def success_bars_image(
     order) and a last group for the Avg.; whiskers the Wilson 95% intervals, the Avg.'s that
     of the row's pooled episodes (row["pooled"]). rows: name -> merged report."""
     colors = colors or row_colors(rows)
-    left, right, top, bottom = 80, 230, 64, 160
+    # the legend's room grows with its longest name (up to a third of the width)
+    legend_w = 20 + 30 + max((_text_width(name) for name in rows), default=0) + 10
+    left, right, top, bottom = 80, min(max(230, legend_w), BARS_WIDTH // 3), 64, 160
     plot_w, plot_h = BARS_WIDTH - left - right, BARS_HEIGHT - top - bottom
     img = np.full((BARS_HEIGHT, BARS_WIDTH, 3), 255, np.uint8)
     _text(img, "Success rate per task [%]: bars the rate, whiskers the Wilson 95% interval "
