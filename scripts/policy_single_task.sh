@@ -30,6 +30,8 @@
 #       the long run's step 7200 each drive, the other is asked at its states (~20 min)
 #   STAGE=long-report bash scripts/policy_single_task.sh  # the long run where it stopped, as the
 #       Oracle on the report seeds 1000-1019 of all 13 tasks, beside the committed table's (~25 min)
+#   STAGE=long-report-faf bash scripts/policy_single_task.sh  # and driven by FaF's generated
+#       flows ($FLOW_RUN, a faf flow run on data_firm), beside the table's FaF (~25 min)
 #   TASKS="BussingTable StackCup StackBlock" STAGE=train bash scripts/policy_single_task.sh
 #   TASKS="BussingTable StackCup StackBlock" STAGE=eval bash scripts/policy_single_task.sh
 #       # the other three carrying tasks alone (the long run's step-14400 rule), beside the
@@ -105,11 +107,12 @@ LONG_SNAPSHOTS="3600 7200 10800 14400"
 # At step 14400 neither of the rules fixed before it (README) said the closed loop still rises:
 # the run stops there. Its checkpoint is kept; LONG_STOP=20000 trains it out.
 LONG_STOP=${LONG_STOP:-14400}
-long_finished() {  # has the long run trained its 20,000 steps?
-  [[ -f $LONG_RUN/train_summary.json ]] && python -c "import json, sys
-s = json.load(open('$LONG_RUN/train_summary.json'))
+run_finished() {  # RUN: has it trained its whole schedule (not stopped by --stop-after)?
+  [[ -f $1/train_summary.json ]] && python -c "import json, sys
+s = json.load(open('$1/train_summary.json'))
 sys.exit(s['step'] != s.get('steps', s['step']))"
 }
+long_finished() { run_finished "$LONG_RUN"; }
 if [[ $STAGE == long ]]; then  # does one 13-task network get there with the same passes?
   faf-sim train-policy --cond flow --data "$DATA" --preset cpu --steps 20000 \
     --snapshot-steps "${LONG_SNAPSHOTS// /,}" --stop-after "$LONG_STOP" --out "$LONG_RUN" \
@@ -190,14 +193,30 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
   python scripts/grasp_table.py "${columns[@]}" > "$OUT/grasps_long.md"
 fi
 
+FLOW_RUN=${FLOW_RUN:-$RUNS/flow_faf_firm}  # faf-sim train-flow --method faf --data data_firm
+                                          # --preset cpu --zero-shot-tasks '' --out runs/flow_faf_firm
+if [[ $STAGE == long-report || $STAGE == long-report-faf ]]; then
+  REPORT_SNAP="$LONG_RUN/snapshots/policy_flow_firm_20k_step$LONG_STOP"
+  [[ $LONG_STOP == 20000 ]] && REPORT_SNAP=$LONG_RUN
+fi
+if [[ $STAGE == long-report-faf ]]; then  # the same checkpoint driven by Flow as Flow's
+  # generated flows (a flow run on the same demos), beside the committed table's FaF row
+  run_finished "$FLOW_RUN" || { echo "$FLOW_RUN: not trained to its end yet" >&2; exit 1; }
+  for t in $BENCHMARK_TASKS; do
+    eval_row faf "report-faf-13-task-20k@step$LONG_STOP" "$REPORT_SNAP" 1000 20 "$t" \
+      --flow-run "$FLOW_RUN"
+  done
+  faf-sim eval-table results/closed_loop/cpu_64px/episodes/faf_*.json \
+    "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json \
+    "$OUT/episodes/report-faf-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
+    --json "$OUT/report_faf.json"
+fi
 if [[ $STAGE == long-report ]]; then  # where it stopped, as the Oracle on the report seeds
   # 1000-1019 (13 x 20 episodes, the committed table's; chosen by no report seed: the run's last
   # checkpoint, stopped by its validation rule), paired with that table's Oracle (the 1800-step
   # run on the soft-contact demos, results/closed_loop/cpu_64px/)
-  snap="$LONG_RUN/snapshots/policy_flow_firm_20k_step$LONG_STOP"
-  [[ $LONG_STOP == 20000 ]] && snap=$LONG_RUN
   for t in $BENCHMARK_TASKS; do
-    eval_row oracle "report-13-task-20k@step$LONG_STOP" "$snap" 1000 20 "$t"
+    eval_row oracle "report-13-task-20k@step$LONG_STOP" "$REPORT_SNAP" 1000 20 "$t"
   done
   faf-sim eval-table results/closed_loop/cpu_64px/episodes/oracle_*.json \
     "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
