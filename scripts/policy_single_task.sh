@@ -109,8 +109,8 @@ LONG_SNAPSHOTS="3600 7200 10800 14400"
 LONG_STOP=${LONG_STOP:-14400}
 run_finished() {  # RUN: has it trained its whole schedule (not stopped by --stop-after)?
   [[ -f $1/train_summary.json ]] && python -c "import json, sys
-s = json.load(open('$1/train_summary.json'))
-sys.exit(s['step'] != s.get('steps', s['step']))"
+s = json.load(open(sys.argv[1]))
+sys.exit(s['step'] != s.get('steps', s['step']))" "$1/train_summary.json"
 }
 long_finished() { run_finished "$LONG_RUN"; }
 if [[ $STAGE == long ]]; then  # does one 13-task network get there with the same passes?

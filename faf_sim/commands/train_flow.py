@@ -19,7 +19,7 @@ from faf_sim.commands.errors import (
 )
 from faf_sim.commands.training_args import (
     add_training_arguments,
-    check_snapshot_steps,
+    check_step_options,
     summary_line,
     train_overrides,
 )
@@ -100,10 +100,10 @@ def held_out_tasks(text: str) -> tuple[str, ...]:
 
 
 def check_inputs(args: argparse.Namespace, cfg, data_dir: Path) -> None:
-    """UserError, before anything is written, for --snapshot-steps outside the run, --data
-    that is no demo directory or leaves nothing to train on, and an --out that holds
-    something else than this run (other files, or a run of another config)."""
-    check_snapshot_steps(args, cfg.train.steps)
+    """UserError, before anything is written, for --snapshot-steps or --stop-after outside the
+    run, --data that is no demo directory or leaves nothing to train on, and an --out that
+    holds something else than this run (other files, or a run of another config)."""
+    check_step_options(args, cfg.train.steps)
     files = require_demo_dir(data_dir, "--data")
     held_out = set(cfg.data.zero_shot_tasks)
     if all(f.stem in held_out for f in files):

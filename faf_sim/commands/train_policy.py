@@ -14,7 +14,7 @@ from faf_sim.commands.errors import (
 )
 from faf_sim.commands.training_args import (
     add_training_arguments,
-    check_snapshot_steps,
+    check_step_options,
     summary_line,
     train_overrides,
 )
@@ -167,10 +167,11 @@ def build_config(args: argparse.Namespace):
 
 
 def check_inputs(args: argparse.Namespace, cfg) -> None:
-    """UserError, before the data is read, for --snapshot-steps outside the run, a --data that
-    is no demo directory or lacks a --tasks task, and a --device that is not there."""
+    """UserError, before the data is read, for --snapshot-steps or --stop-after outside the
+    run, a --data that is no demo directory or lacks a --tasks task, and a --device that is
+    not there."""
     output_dir(Path(args.out))
-    check_snapshot_steps(args, cfg.train.steps)
+    check_step_options(args, cfg.train.steps)
     files = {f.stem for f in require_demo_dir(args.data, "--data", need_mask=bool(args.split))}
     missing = [task for task in cfg.tasks if task not in files]
     if missing:

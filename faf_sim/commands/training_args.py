@@ -70,7 +70,7 @@ def train_overrides(args: argparse.Namespace) -> dict:
     return {name: getattr(args, name) for name in TRAIN_OVERRIDES}
 
 
-def check_snapshot_steps(args: argparse.Namespace, steps: int) -> None:
+def check_step_options(args: argparse.Namespace, steps: int) -> None:
     """UserError for --snapshot-steps outside 1..steps−1 (the last step is the run itself) and
     a --stop-after beyond the run's steps."""
     outside = [s for s in args.snapshot_steps if s >= steps]
