@@ -164,7 +164,23 @@ def test_pictures_exist_at_their_size(tmp_path):
     md = (tmp_path / "table.md").read_text()
     assert "pics/bars.png" in md and "table_ade.png" in md and "table_curve.png" in md
     ratio_line = "FaF / Oracle >= 0.9: **met** (faf 100.0%, oracle 100.0%; ratio 1.000"
-    assert ratio_line + "; over different tasks)" in md  # faf on StackCup, oracle on PushChair
+    # faf on StackCup at step 1000, oracle on PushChair at step 900
+    assert ratio_line + "; over different tasks; rows at different training steps" in md
+
+
+def test_long_row_names_fit_in_every_picture(tmp_path):
+    long = "report-faf-13-task-20k@step14400"  # a label the study wrote (32 characters)
+    eps = [episode("PushChair", s, s % 2 == 0, ade=19.6) for s in range(4)]
+    reports = [
+        learned("faf", long, eps, step=14400),
+        learned("faf", "faf", eps, step=1800),
+        learned("oracle", "report-13-task-20k@step14400", eps, step=14400),
+    ]
+    eval_table(tmp_path, reports)
+    for name in ("table.png", "table_ade.png", "table_curve.png"):
+        image = _image(tmp_path / name)
+        # the legend is the rightmost drawing: text cut at the border inks the last columns
+        assert (image[:, -6:] == 255).all(), f"{name}: the legend runs off the picture"
 
 
 def test_ade_bins_count_every_flow_episode_once(tmp_path):
@@ -318,6 +334,23 @@ def test_targets_of_missing_rows_are_skipped_and_snapshots_stand_for_their_polic
     md = (tmp_path / "table.md").read_text()
     assert "oracle (oracle@step1000) 65.0%" in md
     assert "not checked, rows missing: " in md
+
+
+def test_targets_say_when_the_rows_compared_trained_for_different_steps(tmp_path):
+    reports = [
+        rate_report("faf", 40, step=1800),
+        rate_report("oracle", 50, step=14400),
+        rate_report("dp-goal", 30, step=1800),
+    ]
+    result = eval_table(tmp_path, reports)
+    targets = {t["target"]: t for t in result["targets"]}
+    assert targets["FaF / Oracle >= 0.9"]["steps"] == {"faf": 1800, "oracle": 14400}
+    md = (tmp_path / "table.md").read_text()
+    assert "ratio 0.800; rows at different training steps (faf 1800, oracle 14400))" in md
+    same = (
+        "FaF - DP-Goal >= 15 points: **missed** (faf 40.0%, dp-goal 30.0%; difference +10.0 points)"
+    )
+    assert same in md  # both at step 1800: no note
 
 
 def test_old_scripted_reports_without_label_or_stats_give_a_table(tmp_path, capsys):

@@ -117,6 +117,13 @@ def _legend(img, entries: Sequence[tuple[str, BGR, str]], left: int, top: int) -
         _text(img, text, (left + 30, v + 5))
 
 
+def _legend_margin(texts: Sequence[str], floor: int, image_width: int) -> int:
+    """The right margin [px] that holds a _legend of `texts`: at least `floor`, grown with the
+    longest text (a run's label can be 30 characters), up to a third of the image's width."""
+    need = 20 + 30 + max((_text_width(t) for t in texts), default=0) + 10
+    return min(max(floor, need), image_width // 3)
+
+
 def _marker(img, centre: tuple[int, int], color: BGR) -> None:
     cv2.circle(img, centre, 6, color, -1, cv2.LINE_AA)
     cv2.circle(img, centre, 6, BLACK, 1, cv2.LINE_AA)
@@ -131,9 +138,7 @@ def success_bars_image(
     order) and a last group for the Avg.; whiskers the Wilson 95% intervals, the Avg.'s that
     of the row's pooled episodes (row["pooled"]). rows: name -> merged report."""
     colors = colors or row_colors(rows)
-    # the legend's room grows with its longest name (up to a third of the width)
-    legend_w = 20 + 30 + max((_text_width(name) for name in rows), default=0) + 10
-    left, right, top, bottom = 80, min(max(230, legend_w), BARS_WIDTH // 3), 64, 160
+    left, right, top, bottom = 80, _legend_margin(list(rows), 230, BARS_WIDTH), 64, 160
     plot_w, plot_h = BARS_WIDTH - left - right, BARS_HEIGHT - top - bottom
     img = np.full((BARS_HEIGHT, BARS_WIDTH, 3), 255, np.uint8)
     _text(img, "Success rate per task [%]: bars the rate, whiskers the Wilson 95% interval "
@@ -182,7 +187,15 @@ def ade_image(ade: Mapping[str, Any], colors: Mapping[str, BGR]) -> np.ndarray:
     (every flow-conditioned row's episodes pooled; its Wilson 95% whisker and its episode
     count), and a marker per row at its mean ADE and its success. The x axis gives every bin
     the same width, linear inside it; the open last bin reaches the largest mean ADE."""
-    left, right, top, bottom = 80, 300, 64, 84
+    # a row's legend entry: its name, and under it its mean ADE and success
+    entries = [("ADE bin, all rows pooled", (200, 200, 200), "bar")]
+    for n, r in ade["rows"].items():
+        entries.append((n, colors[n], "marker"))
+        entries.append(
+            (f"  {r['mean_ade_px']:.1f} px, {100 * r['success_rate']:.0f}%", LIGHT, "none")
+        )
+    texts = [text for text, _, _ in entries] + ["markers: a row's mean ADE"]
+    left, right, top, bottom = 80, _legend_margin(texts, 260, ADE_WIDTH), 64, 84
     plot_w, plot_h = ADE_WIDTH - left - right, ADE_HEIGHT - top - bottom
     bins = ade["bins"]
     slot = plot_w / len(bins)
@@ -226,11 +239,6 @@ def ade_image(ade: Mapping[str, Any], colors: Mapping[str, BGR]) -> np.ndarray:
     for name, r in ade["rows"].items():
         _marker(img, (to_u(r["mean_ade_px"]), to_v(r["success_rate"])), colors[name])
     cv2.rectangle(img, (left, top), (left + plot_w, top + plot_h), BLACK, 1)
-    entries = [("ADE bin, all rows pooled", (200, 200, 200), "bar")]
-    entries += [
-        (f"{n}: {r['mean_ade_px']:.1f} px, {100 * r['success_rate']:.0f}%", colors[n], "marker")
-        for n, r in ade["rows"].items()
-    ]
     _legend(img, entries, ADE_WIDTH - right + 20, top + 10)
     _text(img, "markers: a row's mean ADE", (ADE_WIDTH - right + 20, ADE_HEIGHT - 40), 0.45, GREY)
     _text(img, "and its success", (ADE_WIDTH - right + 20, ADE_HEIGHT - 20), 0.45, GREY)
@@ -249,7 +257,8 @@ def curve_image(
     """(CURVE_HEIGHT, CURVE_WIDTH, 3) uint8 RGB of success_stats.training_curves: a line per
     policy through its rows' Avg. against their training step; whiskers the Wilson 95%
     interval of each row's pooled episodes, points in the rows' colours."""
-    left, right, top, bottom = 80, 230, 64, 60
+    texts = list(curves) + [f"  {p['label']}" for points in curves.values() for p in points]
+    left, right, top, bottom = 80, _legend_margin(texts, 230, CURVE_WIDTH), 64, 60
     plot_w, plot_h = CURVE_WIDTH - left - right, CURVE_HEIGHT - top - bottom
     max_step = max(p["step"] for points in curves.values() for p in points)
     step_tick = _nice_step(max(max_step, 1))

@@ -313,8 +313,9 @@ _EPS_PCT = 1e-9  # rounding of the mean of task rates, in points
 def check_targets(rows: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
     """The closed-loop study's targets on the Avg. (mean of the task rates) of the rows of
     faf, oracle, diffusion, dp-goal and dp-lang (study_row): status 'met' or 'missed' with the
-    values [%] (same_tasks: whether the rows compared cover the same tasks), or 'skipped'
-    with the rows that are missing."""
+    values [%] (same_tasks: whether the rows compared cover the same tasks; steps: each
+    compared row's training step, None where its report has none), or 'skipped' with the
+    rows that are missing."""
     chosen, why = {}, {}
     for name in ("faf", "oracle", "diffusion", "dp-goal", "dp-lang"):
         chosen[name], why[name] = study_row(rows, name)
@@ -353,6 +354,7 @@ def check_targets(rows: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]
             entry["status"] = "met" if test() else "missed"
             entry["values_pct"] = {n: pct[n] for n in names}
             entry["same_tasks"] = len({frozenset(rows[chosen[n]]["tasks"]) for n in names}) == 1
+            entry["steps"] = {n: policy_step(rows[chosen[n]]) for n in names}
             if target.startswith("FaF / Oracle"):
                 entry["ratio"] = ratio("faf", "oracle")
             elif target.startswith("FaF - DP-Goal"):

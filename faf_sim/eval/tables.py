@@ -260,6 +260,11 @@ def targets_lines(targets: Sequence[Mapping[str, Any]]) -> list[str]:
             extra = f"; difference {t['difference_points']:+.1f} points"
         if not t.get("same_tasks", True):
             extra += "; over different tasks"
+        steps = t.get("steps") or {}
+        if len({s for s in steps.values() if s is not None}) > 1:  # e.g. a 1800-step FaF
+            # against a longer-trained Oracle: the ratio then mixes training with flow quality
+            at = ", ".join(f"{n} {s}" for n, s in steps.items() if s is not None)
+            extra += f"; rows at different training steps ({at})"
         lines.append(f"- {t['target']}: **{t['status']}** ({values}{extra})")
     if skipped:
         lines.append("- not checked, rows missing: " + "; ".join(skipped))
