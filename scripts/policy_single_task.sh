@@ -206,10 +206,14 @@ if [[ $STAGE == long-report-faf ]]; then  # the same checkpoint driven by Flow a
     eval_row faf "report-faf-13-task-20k@step$LONG_STOP" "$REPORT_SNAP" 1000 20 "$t" \
       --flow-run "$FLOW_RUN"
   done
-  faf-sim eval-table results/closed_loop/cpu_64px/episodes/faf_*.json \
-    "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json \
+  # FaF against the Oracle at the same training (the targets' FaF / Oracle), and FaF at step
+  # 1800 (the committed table's row, on the soft-contact demos) against the long run
+  faf-sim eval-table "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json \
     "$OUT/episodes/report-faf-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
     --json "$OUT/report_faf.json"
+  faf-sim eval-table results/closed_loop/cpu_64px/episodes/faf_*.json \
+    "$OUT/episodes/report-faf-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
+    --json "$OUT/report_faf_steps.json"
 fi
 if [[ $STAGE == long-report ]]; then  # where it stopped, as the Oracle on the report seeds
   # 1000-1019 (13 x 20 episodes, the committed table's; chosen by no report seed: the run's last
