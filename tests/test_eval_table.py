@@ -183,6 +183,18 @@ def test_long_row_names_fit_in_every_picture(tmp_path):
         assert (image[:, -6:] == 255).all(), f"{name}: the legend runs off the picture"
 
 
+def test_no_ade_picture_for_reference_flows_alone(tmp_path, capsys):
+    eps = [episode("PushChair", s, s < 2, ade=1e-6) for s in range(4)]  # float rounding of 0
+    out = tmp_path / "t.json"
+    args = ["eval-table", *write_all(tmp_path, [learned("oracle", "oracle", eps)])]
+    assert main([*args, "--json", str(out), "--ade-png", str(tmp_path / "a.png")]) == 0
+    assert "only reference flows (0 px)" in capsys.readouterr().out
+    result = json.loads(out.read_text())
+    assert result["ade_bins"]["bins"][0]["episodes"] == 4  # the table keeps the bins
+    assert result["pictures"]["ade_png"] is None and not (tmp_path / "a.png").exists()
+    assert "![ade]" not in (tmp_path / "t.md").read_text()
+
+
 def test_ade_bins_count_every_flow_episode_once(tmp_path):
     faf = [  # (ADE [px], success); 5.0 and 120.0 are lower edges: they open their bins
         (3.0, True),
@@ -235,7 +247,7 @@ def test_ade_bins_of_no_flow_episode_is_none():
 
 def test_curve_only_when_steps_differ(tmp_path):
     def oracle(label, step):
-        eps = [episode("PushChair", s, s < 2, ade=0.0) for s in range(4)]
+        eps = [episode("PushChair", s, s < 2, ade=1e-6) for s in range(4)]  # float rounding of 0
         return learned("oracle", label, eps, step=step)
 
     same = eval_table(tmp_path, [oracle("a", 1000), oracle("b", 1000)])

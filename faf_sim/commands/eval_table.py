@@ -16,8 +16,8 @@ episodes every row has (a final run evaluated on more seeds than its snapshots).
   the flow's ADE and against the training step (where there are such rows), "Targets" and the
   paper's Table 3 averages for comparison;
 - the pictures (faf_sim.eval.success_plots): success per task (`--png`), success against the
-  conditioning flow's ADE (`--ade-png`, where some episode has one) and against the training
-  step (`--curve-png`, where rows of one policy are at two or more steps).
+  conditioning flow's ADE (`--ade-png`, where some episode has a generated flow's) and against
+  the training step (`--curve-png`, where rows of one policy are at two or more steps).
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ def register(subparsers) -> None:
     parser.add_argument(
         "--ade-png",
         help="success against the conditioning flow's ADE (default: <JSON stem>_ade.png; "
-        "written only if some episode has a flow ADE)",
+        "written only if some episode has a generated flow's ADE: not for the Oracle's alone)",
     )
     parser.add_argument(
         "--curve-png",
@@ -168,15 +168,18 @@ def run(args: argparse.Namespace) -> int:
         ade = stats.ade_bins({label: row["episodes"] for label, row in merged.items()})
     except ValueError as err:  # a negative ADE: not a report of faf-sim eval
         raise UserError(str(err)) from None
+    # The picture shows how good a flow must be: with the reference flows alone (the Oracle's,
+    # at 0 px but for float rounding) it would be a single bar, so it needs another row's flows
+    ade_picture = bool(ade) and any(merged[n]["policy"] != "oracle" for n in ade["rows"])
     curves = stats.training_curves(merged)
     targets = stats.check_targets(merged)
     paired = paired_comparisons(merged)
     pictures = {
         "png": str(outputs["--png"]),
-        "ade_png": str(outputs["--ade-png"]) if ade else None,
+        "ade_png": str(outputs["--ade-png"]) if ade_picture else None,
         "curve_png": str(outputs["--curve-png"]) if curves else None,
     }
-    markdown = _markdown(merged, task_order, ade, curves, targets, paired, outputs)
+    markdown = _markdown(merged, task_order, ade, curves, targets, paired, outputs, ade_picture)
 
     out = outputs["--json"]
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -199,7 +202,7 @@ def run(args: argparse.Namespace) -> int:
         if key:
             Path(key).parent.mkdir(parents=True, exist_ok=True)
     plots.save_success_bars(merged, task_order, outputs["--png"], colors)
-    if ade:
+    if ade_picture:
         plots.save_ade(ade, colors, outputs["--ade-png"])
     if curves:
         plots.save_curve(curves, colors, outputs["--curve-png"])
@@ -209,14 +212,15 @@ def run(args: argparse.Namespace) -> int:
     print(markdown.split("\nPictures:")[0].rstrip())
     written = [out, outputs["--markdown"], *(Path(p) for p in pictures.values() if p)]
     print("\nwrote " + ", ".join(str(p) for p in written))
-    if args.ade_png and not ade:
-        print(f"--ade-png {args.ade_png} not written: no episode has a flow ADE")
+    if args.ade_png and not ade_picture:
+        why = "only reference flows (0 px)" if ade else "no episode has a flow ADE"
+        print(f"--ade-png {args.ade_png} not written: {why}")
     if args.curve_png and not curves:
         print(f"--curve-png {args.curve_png} not written: no policy has rows at two steps")
     return 0
 
 
-def _markdown(merged, task_order, ade, curves, targets, paired, outputs) -> str:
+def _markdown(merged, task_order, ade, curves, targets, paired, outputs, ade_picture) -> str:
     from faf_sim.eval import success_stats as stats
     from faf_sim.eval import tables
 
@@ -316,7 +320,7 @@ def _markdown(merged, task_order, ade, curves, targets, paired, outputs) -> str:
         "",
         "Pictures: " + f"success per task ![success]({link('--png')})",
     ]
-    if ade:
+    if ade_picture:
         lines.append(f"success against the flow's ADE ![ade]({link('--ade-png')})")
     if curves:
         lines.append(f"success against the training step ![curve]({link('--curve-png')})")
