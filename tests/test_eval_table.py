@@ -247,7 +247,7 @@ def test_ade_bins_of_no_flow_episode_is_none():
 
 def test_curve_only_when_steps_differ(tmp_path):
     def oracle(label, step):
-        eps = [episode("PushChair", s, s < 2, ade=1e-6) for s in range(4)]  # float rounding of 0
+        eps = [episode("PushChair", s, s < 2, ade=0.0) for s in range(4)]
         return learned("oracle", label, eps, step=step)
 
     same = eval_table(tmp_path, [oracle("a", 1000), oracle("b", 1000)])
