@@ -33,9 +33,11 @@
 #   STAGE=long-report-faf bash scripts/policy_single_task.sh  # and driven by FaF's generated
 #       flows ($FLOW_RUN, a faf flow run on data_firm), beside the table's FaF (~25 min)
 #   STAGE=long-goal bash scripts/policy_single_task.sh  # DP-Goal trained as the long run (same
-#       # demos, schedule and stop; LONG_THREADS=1 beside another job; rerun to resume)
+#       # demos, schedule and stop; LONG_THREADS=1 beside another job; rerun to resume);
+#       # STAGE=long-lang: DP-Lang
 #   STAGE=long-goal-report bash scripts/policy_single_task.sh  # its row on the report seeds,
 #       # beside the long run's Oracle and FaF rows and the committed table's DP-Goal
+#       # (STAGE=long-lang-report: DP-Lang's)
 #   TASKS="BussingTable StackCup StackBlock" STAGE=train bash scripts/policy_single_task.sh
 #   TASKS="BussingTable StackCup StackBlock" STAGE=eval bash scripts/policy_single_task.sh
 #       # the other three carrying tasks alone (the long run's step-14400 rule), beside the
@@ -219,27 +221,30 @@ if [[ $STAGE == long-report-faf ]]; then  # the same checkpoint driven by Flow a
     "$OUT/episodes/report-faf-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
     --json "$OUT/report_faf_steps.json"
 fi
-# DP-Goal at the long run's training: the same demos, schedule, snapshots and stop, the goal
-# image in place of the flow (the committed table's DP-Goal trained 1800 steps). ~10 h at 2
-# threads; rerun to resume. Then its report row, beside the long run's FaF and Oracle rows.
-GOAL_RUN=${GOAL_RUN:-$RUNS/policy_goal_firm_20k}
-if [[ $STAGE == long-goal ]]; then
-  faf-sim train-policy --cond goal --data "$DATA" --preset cpu --steps 20000 \
-    --snapshot-steps "${LONG_SNAPSHOTS// /,}" --stop-after "$LONG_STOP" --out "$GOAL_RUN" \
-    --threads "${LONG_THREADS:-2}" --no-progress
-fi
-if [[ $STAGE == long-goal-report ]]; then
-  goal_snap="$GOAL_RUN/snapshots/$(basename "$GOAL_RUN")_step$LONG_STOP"
-  [[ $LONG_STOP == 20000 ]] && goal_snap=$GOAL_RUN
-  [[ -d $goal_snap ]] || { echo "$goal_snap: not trained to step $LONG_STOP yet" >&2; exit 1; }
-  for t in $BENCHMARK_TASKS; do
-    eval_row dp-goal "report-goal-13-task-20k@step$LONG_STOP" "$goal_snap" 1000 20 "$t"
-  done
-  faf-sim eval-table results/closed_loop/cpu_64px/episodes/dp-goal_*.json \
-    "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json \
-    "$OUT/episodes/report-faf-13-task-20k@step${LONG_STOP}"_*.json \
-    "$OUT/episodes/report-goal-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
-    --json "$OUT/report_goal.json"
+# DP-Goal and DP-Lang at the long run's training: the same demos, schedule, snapshots and stop,
+# the goal image or the instruction in place of the flow (the committed table's trained 1800
+# steps). ~10 h each at 2 threads, ~14 h at 1 beside the other; rerun to resume. Then each
+# one's report row, beside the long run's Oracle and FaF rows and the committed table's row.
+if [[ $STAGE =~ ^long-(goal|lang)(-report)?$ ]]; then
+  cond=${BASH_REMATCH[1]}
+  cond_run="$RUNS/policy_${cond}_firm_20k"
+  if [[ -z ${BASH_REMATCH[2]} ]]; then
+    faf-sim train-policy --cond "$cond" --data "$DATA" --preset cpu --steps 20000 \
+      --snapshot-steps "${LONG_SNAPSHOTS// /,}" --stop-after "$LONG_STOP" --out "$cond_run" \
+      --threads "${LONG_THREADS:-2}" --no-progress
+  else
+    snap="$cond_run/snapshots/$(basename "$cond_run")_step$LONG_STOP"
+    [[ $LONG_STOP == 20000 ]] && snap=$cond_run
+    [[ -d $snap ]] || { echo "$snap: not trained to step $LONG_STOP yet" >&2; exit 1; }
+    for t in $BENCHMARK_TASKS; do
+      eval_row "dp-$cond" "report-$cond-13-task-20k@step$LONG_STOP" "$snap" 1000 20 "$t"
+    done
+    faf-sim eval-table "results/closed_loop/cpu_64px/episodes/dp-${cond}"_*.json \
+      "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json \
+      "$OUT/episodes/report-faf-13-task-20k@step${LONG_STOP}"_*.json \
+      "$OUT/episodes/report-$cond-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
+      --json "$OUT/report_$cond.json"
+  fi
 fi
 if [[ $STAGE == long-report ]]; then  # where it stopped, as the Oracle on the report seeds
   # 1000-1019 (13 x 20 episodes, the committed table's; chosen by no report seed: the run's last
