@@ -32,6 +32,8 @@
 #       Oracle on the report seeds 1000-1019 of all 13 tasks, beside the committed table's (~25 min)
 #   STAGE=long-report-faf bash scripts/policy_single_task.sh  # and driven by FaF's generated
 #       flows ($FLOW_RUN, a faf flow run on data_firm), beside the table's FaF (~25 min)
+#   STAGE=long-flow-fm bash scripts/policy_single_task.sh  # fm's flow run on data_firm (and
+#       # long-flow-diffusion, long-flow-faf); then STAGE=long-report-fm, long-report-diffusion
 #   STAGE=long-goal bash scripts/policy_single_task.sh  # DP-Goal trained as the long run (same
 #       # demos, schedule and stop; LONG_THREADS=1 beside another job; rerun to resume);
 #       # STAGE=long-lang: DP-Lang
@@ -199,19 +201,30 @@ if [[ $STAGE == long || $STAGE == long-eval ]]; then  # the snapshots written so
   python scripts/grasp_table.py "${columns[@]}" > "$OUT/grasps_long.md"
 fi
 
-FLOW_RUN=${FLOW_RUN:-$RUNS/flow_faf_firm}  # faf-sim train-flow --method faf --data data_firm
-                                          # --preset cpu --zero-shot-tasks '' --out runs/flow_faf_firm
-if [[ $STAGE == long-report || $STAGE == long-report-faf ]]; then
+# The Flow Generation runs that drive the long run: each method's cpu preset on the same demos,
+# all 13 tasks (the committed table's runs/flow_{faf,fm,diffusion}, remade on data_firm/;
+# STAGE=long-flow-faf|fm|diffusion, ~25 min each alone at 1 thread, ~40 beside another job)
+if [[ $STAGE =~ ^long-(flow|report)-(faf|fm|diffusion)$ ]]; then
+  method=${BASH_REMATCH[2]}
+  FLOW_RUN=${FLOW_RUN:-$RUNS/flow_${method}_firm}
+fi
+if [[ $STAGE =~ ^long-flow-(faf|fm|diffusion)$ ]]; then
+  faf-sim train-flow --method "$method" --data "$DATA" --preset cpu --zero-shot-tasks '' \
+    --out "$FLOW_RUN" --threads "${FLOW_THREADS:-1}" --no-progress
+fi
+if [[ $STAGE =~ ^long-report(-faf|-fm|-diffusion)?$ ]]; then
   REPORT_SNAP="$LONG_RUN/snapshots/policy_flow_firm_20k_step$LONG_STOP"
   [[ $LONG_STOP == 20000 ]] && REPORT_SNAP=$LONG_RUN
 fi
-if [[ $STAGE == long-report-faf ]]; then  # the same checkpoint driven by Flow as Flow's
-  # generated flows (a flow run on the same demos), beside the committed table's FaF row
+if [[ $STAGE =~ ^long-report-(faf|fm|diffusion)$ ]]; then  # the same checkpoint driven by
+  # the method's generated flows (a flow run on the same demos)
   run_finished "$FLOW_RUN" || { echo "$FLOW_RUN: not trained to its end yet" >&2; exit 1; }
   for t in $BENCHMARK_TASKS; do
-    eval_row faf "report-faf-13-task-20k@step$LONG_STOP" "$REPORT_SNAP" 1000 20 "$t" \
+    eval_row "$method" "report-$method-13-task-20k@step$LONG_STOP" "$REPORT_SNAP" 1000 20 "$t" \
       --flow-run "$FLOW_RUN"
   done
+fi
+if [[ $STAGE == long-report-faf ]]; then
   # FaF against the Oracle at the same training (the targets' FaF / Oracle), and FaF at step
   # 1800 (the committed table's row, on the soft-contact demos) against the long run
   faf-sim eval-table "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json \
@@ -220,6 +233,13 @@ if [[ $STAGE == long-report-faf ]]; then  # the same checkpoint driven by Flow a
   faf-sim eval-table results/closed_loop/cpu_64px/episodes/faf_*.json \
     "$OUT/episodes/report-faf-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
     --json "$OUT/report_faf_steps.json"
+elif [[ $STAGE =~ ^long-report-(fm|diffusion)$ ]]; then  # beside FaF and the Oracle of the
+  # same checkpoint, and the committed table's row of the method
+  faf-sim eval-table "results/closed_loop/cpu_64px/episodes/${method}"_*.json \
+    "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json \
+    "$OUT/episodes/report-faf-13-task-20k@step${LONG_STOP}"_*.json \
+    "$OUT/episodes/report-$method-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
+    --json "$OUT/report_$method.json"
 fi
 # DP-Goal and DP-Lang at the long run's training: the same demos, schedule, snapshots and stop,
 # the goal image or the instruction in place of the flow (the committed table's trained 1800
