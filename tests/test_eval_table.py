@@ -464,6 +464,38 @@ def test_eval_table_pairs_rows_against_faf_and_diffusion_against_dp_goal(tmp_pat
     ]
 
 
+def test_pairs_against_the_oracle_split_by_the_flows_ade(tmp_path):
+    # faf's flow in each episode: 3 px (seeds 0-3), 40 px (4-7), no EE point (8-9)
+    faf_ade = [3.0] * 4 + [40.0] * 4 + [math.nan] * 2
+    faf_ok = [True, True, True, False, False, False, False, True, True, False]
+    oracle_ok = [True, True, True, True, True, True, True, False, True, True]
+    faf = [episode("PushChair", s, ok, ade=a) for s, (a, ok) in enumerate(zip(faf_ade, faf_ok))]
+    oracle = [episode("PushChair", s, ok, ade=0.0) for s, ok in enumerate(oracle_ok)]
+    goal = [episode("PushChair", s, True) for s in range(10)]
+    reports = [learned("faf", "faf", faf), learned("oracle", "oracle", oracle)]
+    result = eval_table(tmp_path, [*reports, learned("dp-goal", "dp-goal", goal)])
+    pairs = {(c["a"], c["b"]): c for c in result["paired"]}
+    split = {g["bin"]: g for g in pairs[("faf", "oracle")]["by_ade"]}
+    assert list(split) == ["0-5", "30-60", "no ADE"]
+    assert [(g["episodes"], g["only_a"], g["only_b"]) for g in split.values()] == [
+        (4, 0, 1),  # close flows: the Oracle wins seed 3
+        (4, 1, 3),  # far: faf wins seed 7, the Oracle 4-6
+        (2, 0, 1),
+    ]
+    assert "by_ade" not in pairs[("faf", "dp-goal")]  # only against the Oracle's exact flow
+    md = (tmp_path / "table.md").read_text()
+    line = next(x for x in md.splitlines() if x.startswith("| faf vs oracle") and "30-60" in x)
+    assert [c.strip() for c in line.split("|")[2:-1]] == [
+        "30-60",
+        "4",
+        "25",
+        "75",
+        "1",
+        "3",
+        "0.625",
+    ]
+
+
 def test_one_row_has_no_pairs(tmp_path):
     result = eval_table(tmp_path, [rate_report("faf", 60)])
     assert result["paired"] == []

@@ -256,6 +256,16 @@ def _markdown(merged, task_order, ade, curves, targets, paired, outputs, ade_pic
             tables.paired_table(paired),
             "",
         ]
+        by_ade = tables.paired_ade_table(paired)
+        if by_ade:
+            lines += [
+                "Against the Oracle, split by the ADE of the generated flow in each episode "
+                "(px of 256; no ADE: no flow point on the EE at frame 0): does the flow lose "
+                "where it misses, or also where it is close?",
+                "",
+                by_ade,
+                "",
+            ]
     lifted = tables.lifted_table(merged, task_order)
     if lifted:
         lines += [

@@ -13,6 +13,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from .success_stats import ADE_BIN_EDGES_PX, ade_bin_name, flow_ade_px, study_row
+
 
 def mcnemar_exact_p(only_a: int, only_b: int) -> float:
     """Two-sided exact McNemar p-value: the probability, if each discordant episode were a fair
@@ -66,12 +68,40 @@ def paired_success(
     }
 
 
+def paired_by_ade(
+    a: Sequence[Mapping[str, Any]], b: Sequence[Mapping[str, Any]]
+) -> list[dict[str, Any]] | None:
+    """paired_success of rows a and b split by the ADE of a's conditioning flow in each
+    episode (success_stats.ADE_BIN_EDGES_PX bins, then 'no ADE': a flow with no point on the
+    EE at frame 0): where does a generated flow lose to the Oracle's exact one, where it misses
+    or also where it is close? One entry per bin with common episodes ('bin' its name). None if
+    no episode of a has an ADE."""
+    edges = ADE_BIN_EDGES_PX
+    groups: dict[str, list[Mapping[str, Any]]] = {}
+    for record in a:
+        ade = flow_ade_px(record)
+        if ade is None:
+            name = "no ADE"
+        else:
+            i = max(k for k, lo in enumerate(edges[:-1]) if lo <= ade)
+            name = ade_bin_name(edges[i], edges[i + 1])
+        groups.setdefault(name, []).append(record)
+    if set(groups) <= {"no ADE"}:
+        return None
+    order = [ade_bin_name(lo, hi) for lo, hi in zip(edges, edges[1:])] + ["no ADE"]
+    out = []
+    for name in order:
+        if name in groups:
+            entry = paired_success(groups[name], b)
+            if entry["episodes"]:
+                out.append({"bin": name, **entry})
+    return out
+
+
 def study_pairs(rows: Mapping[str, Mapping[str, Any]]) -> list[tuple[str, str]]:
     """The pairs of rows a reader of the study compares: every other row against the row that
     stands for FaF (else the Oracle's, else the first row), then the diffusion row against
     DP-Goal's (the paper's ordering FaF > diffusion > DP-Goal)."""
-    from .success_stats import study_row
-
     names = list(rows)
     reference = study_row(rows, "faf")[0] or study_row(rows, "oracle")[0] or names[0]
     pairs = [(reference, other) for other in names if other != reference]
@@ -83,10 +113,16 @@ def study_pairs(rows: Mapping[str, Mapping[str, Any]]) -> list[tuple[str, str]]:
 
 def paired_comparisons(rows: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
     """paired_success of each of study_pairs(rows) (rows: name -> merged report with its
-    episodes), with the rows' names as a and b; pairs without a common episode left out."""
+    episodes), with the rows' names as a and b; pairs without a common episode left out. A
+    pair of a generated flow's row against the Oracle's also holds `by_ade` (paired_by_ade)."""
     out = []
     for a, b in study_pairs(rows):
         entry = paired_success(rows[a]["episodes"], rows[b]["episodes"])
-        if entry["episodes"]:
-            out.append({"a": a, "b": b, **entry})
+        if not entry["episodes"]:
+            continue
+        if rows[b]["policy"] == "oracle" and rows[a]["policy"] != "oracle":
+            by_ade = paired_by_ade(rows[a]["episodes"], rows[b]["episodes"])
+            if by_ade:
+                entry["by_ade"] = by_ade
+        out.append({"a": a, "b": b, **entry})
     return out

@@ -157,7 +157,7 @@ def _rate_entry(successes: int, episodes: int) -> dict[str, Any]:
     return {"episodes": 0, "successes": 0, "success_rate": None, "ci95": None}
 
 
-def _bin_name(lo: float, hi: float) -> str:
+def ade_bin_name(lo: float, hi: float) -> str:
     return f">={lo:g}" if math.isinf(hi) else f"{lo:g}-{hi:g}"
 
 
@@ -175,7 +175,7 @@ def ade_bins(
     if len(edges) < 2 or any(b <= a for a, b in zip(edges, edges[1:])):
         raise ValueError(f"ADE bin edges {list(edges)} are not increasing")
     bins = [
-        {"lo_px": lo, "hi_px": None if math.isinf(hi) else hi, "name": _bin_name(lo, hi)}
+        {"lo_px": lo, "hi_px": None if math.isinf(hi) else hi, "name": ade_bin_name(lo, hi)}
         for lo, hi in zip(edges, edges[1:])
     ]
     counts = [{"episodes": 0, "successes": 0, "by_row": {}} for _ in bins]

@@ -286,6 +286,29 @@ def paper_reference_table(rows: Mapping[str, Mapping[str, Any]]) -> str:
     return markdown_table(header, body)
 
 
+def paired_ade_table(comparisons: Sequence[Mapping[str, Any]]) -> str | None:
+    """The pairs against the Oracle split by the generated flow's ADE (paired_success.
+    paired_by_ade), a line per pair and bin; None if no pair has the split."""
+    body = [
+        [
+            f"{c['a']} vs {c['b']}",
+            g["bin"],
+            str(g["episodes"]),
+            _pct(g["rate_a"]),
+            _pct(g["rate_b"]),
+            str(g["only_a"]),
+            str(g["only_b"]),
+            f"{g['p_value']:.3g}",
+        ]
+        for c in comparisons
+        for g in c.get("by_ade") or ()
+    ]
+    if not body:
+        return None
+    header = ["A vs B", "A's ADE [px]", "episodes", "A [%]", "B [%]", "A only", "B only", "p"]
+    return markdown_table(header, body)
+
+
 def paired_table(comparisons: Sequence[Mapping[str, Any]]) -> str:
     """The paired comparisons of rows (paired_success.paired_comparisons), a line per pair."""
     body = [
