@@ -13,7 +13,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from .success_stats import ADE_BIN_EDGES_PX, ade_bin_name, flow_ade_px, study_row
+from .success_stats import ADE_BIN_EDGES_PX, ade_bin_index, ade_bin_name, flow_ade_px, study_row
 
 
 def mcnemar_exact_p(only_a: int, only_b: int) -> float:
@@ -83,7 +83,7 @@ def paired_by_ade(
         if ade is None:
             name = "no ADE"
         else:
-            i = max(k for k, lo in enumerate(edges[:-1]) if lo <= ade)
+            i = ade_bin_index(ade, edges)
             name = ade_bin_name(edges[i], edges[i + 1])
         groups.setdefault(name, []).append(record)
     if set(groups) <= {"no ADE"}:

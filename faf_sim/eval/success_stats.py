@@ -161,6 +161,11 @@ def ade_bin_name(lo: float, hi: float) -> str:
     return f">={lo:g}" if math.isinf(hi) else f"{lo:g}-{hi:g}"
 
 
+def ade_bin_index(ade: float, edges: Sequence[float] = ADE_BIN_EDGES_PX) -> int:
+    """The bin [edges[i], edges[i+1]) that holds `ade` (edges[0] <= ade, as ade_bins checks)."""
+    return max(k for k, lo in enumerate(edges[:-1]) if lo <= ade)
+
+
 def ade_bins(
     rows: Mapping[str, Sequence[Mapping[str, Any]]],
     edges: Sequence[float] = ADE_BIN_EDGES_PX,
@@ -188,7 +193,7 @@ def ade_bins(
                 continue
             if not edges[0] <= ade < edges[-1]:
                 raise ValueError(f"{name}: flow_ade_px {ade} outside the bins {list(edges)}")
-            i = max(k for k, lo in enumerate(edges[:-1]) if lo <= ade)
+            i = ade_bin_index(ade, edges)
             ok = int(bool(record["success"]))
             counts[i]["episodes"] += 1
             counts[i]["successes"] += ok
