@@ -121,6 +121,16 @@ s = json.load(open(sys.argv[1]))
 sys.exit(s['step'] != s.get('steps', s['step']))" "$1/train_summary.json"
 }
 long_finished() { run_finished "$LONG_RUN"; }
+stop_snapshot() {  # RUN: its checkpoint at step LONG_STOP (the run itself once trained out)
+  if [[ $LONG_STOP == 20000 ]]; then echo "$1"; else echo "$1/snapshots/$(basename "$1")_step$LONG_STOP"; fi
+}
+# beside_long_rows JSON COMMITTED_ROW_GLOB LABEL: eval-table of the committed table's row of a
+# method, the long run's Oracle and FaF rows and the method's row LABEL at the same training
+beside_long_rows() {
+  faf-sim eval-table $2 "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json \
+    "$OUT/episodes/report-faf-13-task-20k@step${LONG_STOP}"_*.json "$OUT/episodes/$3"_*.json \
+    --common-episodes --json "$1"
+}
 if [[ $STAGE == long ]]; then  # does one 13-task network get there with the same passes?
   faf-sim train-policy --cond flow --data "$DATA" --preset cpu --steps 20000 \
     --snapshot-steps "${LONG_SNAPSHOTS// /,}" --stop-after "$LONG_STOP" --out "$LONG_RUN" \
@@ -212,10 +222,7 @@ if [[ $STAGE =~ ^long-flow-(faf|fm|diffusion)$ ]]; then
   faf-sim train-flow --method "$method" --data "$DATA" --preset cpu --zero-shot-tasks '' \
     --out "$FLOW_RUN" --threads "${FLOW_THREADS:-1}" --no-progress
 fi
-if [[ $STAGE =~ ^long-report(-faf|-fm|-diffusion)?$ ]]; then
-  REPORT_SNAP="$LONG_RUN/snapshots/policy_flow_firm_20k_step$LONG_STOP"
-  [[ $LONG_STOP == 20000 ]] && REPORT_SNAP=$LONG_RUN
-fi
+[[ $STAGE =~ ^long-report(-faf|-fm|-diffusion)?$ ]] && REPORT_SNAP=$(stop_snapshot "$LONG_RUN")
 if [[ $STAGE =~ ^long-report-(faf|fm|diffusion)$ ]]; then  # the same checkpoint driven by
   # the method's generated flows (a flow run on the same demos)
   run_finished "$FLOW_RUN" || { echo "$FLOW_RUN: not trained to its end yet" >&2; exit 1; }
@@ -235,11 +242,8 @@ if [[ $STAGE == long-report-faf ]]; then
     --json "$OUT/report_faf_steps.json"
 elif [[ $STAGE =~ ^long-report-(fm|diffusion)$ ]]; then  # beside FaF and the Oracle of the
   # same checkpoint, and the committed table's row of the method
-  faf-sim eval-table "results/closed_loop/cpu_64px/episodes/${method}"_*.json \
-    "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json \
-    "$OUT/episodes/report-faf-13-task-20k@step${LONG_STOP}"_*.json \
-    "$OUT/episodes/report-$method-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
-    --json "$OUT/report_$method.json"
+  beside_long_rows "$OUT/report_$method.json" "results/closed_loop/cpu_64px/episodes/${method}_*.json" \
+    "report-$method-13-task-20k@step$LONG_STOP"
 fi
 # DP-Goal and DP-Lang at the long run's training: the same demos, schedule, snapshots and stop,
 # the goal image or the instruction in place of the flow (the committed table's trained 1800
@@ -253,17 +257,13 @@ if [[ $STAGE =~ ^long-(goal|lang)(-report)?$ ]]; then
       --snapshot-steps "${LONG_SNAPSHOTS// /,}" --stop-after "$LONG_STOP" --out "$cond_run" \
       --threads "${LONG_THREADS:-2}" --no-progress
   else
-    snap="$cond_run/snapshots/$(basename "$cond_run")_step$LONG_STOP"
-    [[ $LONG_STOP == 20000 ]] && snap=$cond_run
+    snap=$(stop_snapshot "$cond_run")
     [[ -d $snap ]] || { echo "$snap: not trained to step $LONG_STOP yet" >&2; exit 1; }
     for t in $BENCHMARK_TASKS; do
       eval_row "dp-$cond" "report-$cond-13-task-20k@step$LONG_STOP" "$snap" 1000 20 "$t"
     done
-    faf-sim eval-table "results/closed_loop/cpu_64px/episodes/dp-${cond}"_*.json \
-      "$OUT/episodes/report-13-task-20k@step${LONG_STOP}"_*.json \
-      "$OUT/episodes/report-faf-13-task-20k@step${LONG_STOP}"_*.json \
-      "$OUT/episodes/report-$cond-13-task-20k@step${LONG_STOP}"_*.json --common-episodes \
-      --json "$OUT/report_$cond.json"
+    beside_long_rows "$OUT/report_$cond.json" "results/closed_loop/cpu_64px/episodes/dp-${cond}_*.json" \
+      "report-$cond-13-task-20k@step$LONG_STOP"
   fi
 fi
 if [[ $STAGE == long-report ]]; then  # where it stopped, as the Oracle on the report seeds
