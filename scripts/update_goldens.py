@@ -17,11 +17,14 @@ stand; since the firm prop contacts it also sets `prop_contacts="soft"`):
   to `QPOS_ATOL` on any machine. Two CPUs round differently (OpenBLAS picks its kernels by
   CPU): at step 10 the trajectories of two kernels differ by ~1e-15, by step 50 of a contact-
   rich task by up to 5e-4, so only an early step can be compared across machines.
-- `sha256`: the SHA-256 of `data.qpos` after reset and after each of `STEPS` steps, one per
+- `sha256`: the SHA-256 of `data.qpos` after reset and after each of `STEPS` steps, per
   kind of CPU (`cpu_kind()`), bit for bit: the same seed gives the same episode on the same
   machine. A CPU kind without a digest is not checked bit for bit; `--add-cpu` adds its
-  digests after checking its `qpos` against the file's. A full rewrite drops other CPUs'
-  digests, since a change of physics makes them stale.
+  digests after checking its `qpos` against the file's. Two machines that report the same
+  CPU model can still round differently (two "AMD EPYC" hosts gave BussingTable's steps
+  other bits, every other task's the same): there `--add-cpu` adds the
+  second machine's digest beside the first, a list (`accepted_digests`). A full rewrite drops
+  other CPUs' digests, since a change of physics makes them stale.
 """
 
 from __future__ import annotations
@@ -67,6 +70,12 @@ def cpu_kind() -> str:
     except OSError:
         pass
     return f"{platform.machine()} {model}"
+
+
+def accepted_digests(digests: dict, cpu: str) -> list[str]:
+    """The digests recorded for CPU kind `cpu`: one machine's (a string) or several (a list)."""
+    known = digests.get(cpu, [])
+    return [known] if isinstance(known, str) else list(known)
 
 
 def expert_steps_digest(
@@ -155,9 +164,13 @@ def main() -> None:
                 digests = kept["sha256"]
                 if isinstance(digests, str):  # goldens from before the CPU kinds: one machine
                     digests = {"unrecorded CPU (the goldens' first machine)": digests}
-                if digests.get(cpu, got["sha256"]) != got["sha256"]:
-                    raise SystemExit(f"{setting} {name}: this CPU's digest changed")
-                entry = {**kept, "sha256": {**digests, cpu: got["sha256"]}}
+                accepted = accepted_digests(digests, cpu)
+                if accepted and got["sha256"] not in accepted:  # qpos agrees: another machine
+                    print(f"{setting} {name}: another {cpu} machine's digest, kept beside")
+                    accepted.append(got["sha256"])
+                recorded = accepted or [got["sha256"]]
+                recorded = recorded[0] if len(recorded) == 1 else recorded
+                entry = {**kept, "sha256": {**digests, cpu: recorded}}
                 entry.setdefault("qpos", got["qpos"])
             goldens[name] = entry
             print(f"{setting} {name}: {got['sha256'][:12]} ({took:.2f} s)")

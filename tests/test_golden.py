@@ -89,6 +89,14 @@ def test_expert_steps_are_bit_for_bit_on_this_cpu(name, physics, digests):
             f"`{UPDATE} --add-cpu` adds them"
         )
     got = digests(name, physics)
-    assert got["sha256"] == known[cpu], _differ(
+    # one digest per machine of this kind seen so far (two machines of one model can differ)
+    assert got["sha256"] in goldens_script.accepted_digests(known, cpu), _differ(
         name, physics, f"the first {got['steps']} expert steps, bit for bit on {cpu},"
     )
+
+
+def test_a_cpu_kind_may_hold_one_digest_per_machine():
+    digests = {"x86_64 A": "aa", "x86_64 B": ["bb", "cc"]}
+    assert goldens_script.accepted_digests(digests, "x86_64 A") == ["aa"]
+    assert goldens_script.accepted_digests(digests, "x86_64 B") == ["bb", "cc"]
+    assert goldens_script.accepted_digests(digests, "x86_64 C") == []
