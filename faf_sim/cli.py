@@ -33,6 +33,7 @@ COMMAND_MODULES = (
     "flow_report",
     "train_policy",
     "bench_policy",
+    "bench_train",
 )
 
 

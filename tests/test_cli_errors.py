@@ -225,6 +225,13 @@ MISTAKES = [
     ("bench-policy --repeats 0", "argument --repeats: 0 is not >= 1"),
     ("bench-policy --ode-steps 0", "argument --ode-steps: 0 is not >= 1"),
     ("bench-policy --preset big", "argument --preset: invalid choice"),
+    # bench-train
+    ("bench-train --repeats 0", "argument --repeats: 0 is not >= 1"),
+    ("bench-train --preset tiny", "bf16 needs images of at least 32 px, not 16"),
+    ("bench-train --cond image", "argument --cond: invalid choice"),
+    # train --precision
+    ("train-policy --data {data} --out {new} --precision fp16", "argument --precision: invalid"),
+    ("train-flow --data {data} --out {new} --precision fp16", "argument --precision: invalid"),
     # train-policy
     ("train-policy --data {new}/d --out {new}", "--data {new}/d: no such directory"),
     ("train-policy --data {file} --out {new}", "is a file, not a directory"),

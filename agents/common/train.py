@@ -1,12 +1,13 @@
 """One training loop for every model, flow generation and policies (the model supplies
 `loss(batch)`, the caller the dataset, its training-data record and any augmentation).
 
-AdamW, linear warmup then cosine decay to 0, EMA of the weights, gradient clipping, a tqdm
-progress bar, `loss.csv`, periodic atomic checkpoints with the resolved config, and exact
-resume (data order, RNG and optimizer state restored; with `num_workers = 0` an interrupted
-run ends with the same weights as an uninterrupted one). Under `torchrun` (WORLD_SIZE > 1) the
-process group is initialised, the model wrapped in DistributedDataParallel and the data split
-by a DistributedSampler; `batch_size` is the global batch.
+AdamW, linear warmup then cosine decay to 0, EMA of the weights, gradient clipping, float32
+or bfloat16 mixed precision (TrainConfig.precision), a tqdm progress bar, `loss.csv`,
+periodic atomic checkpoints with the resolved config, and exact resume (data order, RNG and
+optimizer state restored; with `num_workers = 0` an interrupted run ends with the same
+weights as an uninterrupted one). Under `torchrun` (WORLD_SIZE > 1) the process group is
+initialised, the model wrapped in DistributedDataParallel and the data split by a
+DistributedSampler; `batch_size` is the global batch.
 """
 
 from __future__ import annotations
@@ -150,6 +151,9 @@ def train(
 
     torch.manual_seed(tc.seed + rank)
     model = build_model().to(device)
+    bf16 = tc.precision == "bf16"
+    if bf16:  # oneDNN's bfloat16 convolutions take channels-last; 4D weights only are changed
+        model = model.to(memory_format=torch.channels_last)
     ema = EMA(model, tc.ema_decay)
     fused = torch.device(device).type in ("cpu", "cuda")  # one kernel for all tensors: ~7x faster
     opt = torch.optim.AdamW(model.parameters(), lr=tc.lr, weight_decay=tc.weight_decay, fused=fused)
@@ -229,7 +233,8 @@ def train(
             batch = {key: val.to(device, non_blocking=True) for key, val in batch.items()}
             if augment is not None:
                 batch = augment(batch, step, rank)
-            loss = net(batch)
+            with torch.autocast(torch.device(device).type, dtype=torch.bfloat16, enabled=bf16):
+                loss = net(batch)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             if tc.grad_clip > 0:

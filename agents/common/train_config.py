@@ -9,6 +9,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, fields
 
+PRECISIONS = ("fp32", "bf16")
+
 
 @dataclass(frozen=True)
 class TrainConfig:
@@ -34,6 +36,37 @@ class TrainConfig:
     num_workers: int = 0  # DataLoader workers
     log_every: int = 10  # rows of loss.csv [steps]
     ckpt_every: int = 200  # checkpoint period [steps]
+    # the arithmetic of the forward pass: "fp32", or "bf16": torch.autocast to bfloat16 (the
+    # weights, their gradients, the optimizer and EMA stay float32, so no loss scaling) with the
+    # convolutions' weights in channels-last order, the layout oneDNN's bfloat16 kernels take.
+    # On a CPU with AVX512-BF16 a cpu-preset policy step takes ~0.6 of fp32's time
+    # (results/precision/); on one without, bfloat16 is emulated and slower. On a GPU it is
+    # the usual mixed precision. Inference (eval, eval-flow) runs float32 either way.
+    precision: str = "fp32"
+
+    def __post_init__(self):
+        if self.precision not in PRECISIONS:
+            raise ValueError(
+                f"precision {self.precision!r}: expected one of {', '.join(PRECISIONS)}"
+            )
+
+
+# ResNet-18 halves its input five times: at 16 px its layer4 opens with a stride-2 3x3
+# convolution over a 1x1 map, whose bfloat16 weight gradient on the CPU (oneDNN, torch 2.14.1)
+# is NaN or differs from call to call (28 of 30 seeded trials); from 32 px (a 2x2 map) on it is
+# the same call after call.
+BF16_MIN_IMAGE_PX = 32
+
+
+def check_precision(train: TrainConfig, image_size: int) -> None:
+    """ValueError for bfloat16 training of a model whose images are smaller than
+    BF16_MIN_IMAGE_PX."""
+    if train.precision == "bf16" and image_size < BF16_MIN_IMAGE_PX:
+        raise ValueError(
+            f"precision bf16 needs images of at least {BF16_MIN_IMAGE_PX} px, not {image_size}: "
+            "on the CPU the bfloat16 gradient of ResNet-18's layer4 over a 1x1 map is NaN or "
+            "changes from run to run; train this size in fp32"
+        )
 
 
 def build_dataclass(cls, values: dict):

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 from operator import attrgetter
 from pathlib import Path
 
-from ..common.train_config import TrainConfig, build_dataclass
+from ..common.train_config import TrainConfig, build_dataclass, check_precision
 
 METHODS = ("faf", "fm", "diffusion")
 DEFAULT_ZERO_SHOT_TASKS = ("StackCup", "CloseLaptop", "WaterPlant")
@@ -77,6 +77,9 @@ class FlowGenConfig:
     flow: FlowConfig = field(default_factory=FlowConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
     data: DataConfig = field(default_factory=DataConfig)
+
+    def __post_init__(self):
+        check_precision(self.train, self.model.image_size)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

@@ -1,6 +1,7 @@
-"""Inference speed of the policy at batch 1: ms per call (a chunk: the observation encoded
+"""Speed of the policy. Inference at batch 1: ms per call (a chunk: the observation encoded
 once, then `ode_steps` trunk calls), beside Flow as Flow's ms per flow in the same process as
-the baseline (the machines are shared and noisy: compare within one run)."""
+the baseline. Training: s per optimizer step in float32 and in bfloat16 autocast, alternating
+(the machines are shared and noisy: compare within one run)."""
 
 from __future__ import annotations
 
@@ -10,8 +11,10 @@ from dataclasses import replace
 
 import torch
 
+from ..common.train_config import check_precision
 from .actions import ACTION_DIM
 from .config import preset
+from .dataset import MAX_WORDS
 from .model import ChunkPolicy
 
 
@@ -71,3 +74,87 @@ def benchmark(preset_name: str = "cpu", repeats: int = 20, warmup: int = 3, ode_
         "faf_flow_ms": _median_ms(lambda: flow_model.generate(flow_input), repeats, warmup),
         "threads": torch.get_num_threads(),
     }
+
+
+def training_batch(cfg, batch_size: int, generator: torch.Generator) -> dict:
+    """A training batch of the policy's format (random images, state, actions and condition)."""
+    size = cfg.model.image_size
+    images = list(cfg.model.cameras) + (["goal"] if cfg.cond == "goal" else [])
+    batch = {c: torch.rand(batch_size, 3, size, size, generator=generator) for c in images}
+    batch["state"] = torch.randn(batch_size, cfg.state_dim, generator=generator)
+    batch["actions"] = torch.randn(batch_size, cfg.chunk, ACTION_DIM, generator=generator)
+    if cfg.cond == "flow":
+        flow = torch.rand(batch_size, cfg.horizon, cfg.num_points, 2, generator=generator)
+        batch["flow"] = flow * 2 - 1
+        batch["point_is_ee"] = torch.rand(batch_size, cfg.num_points, generator=generator) < 0.1
+    if cfg.cond == "lang":
+        batch["words"] = torch.randint(2, 4, (batch_size, MAX_WORDS), generator=generator)
+    return batch
+
+
+def train_step_benchmark(
+    preset_name: str = "cpu",
+    cond: str = "flow",
+    repeats: int = 10,
+    warmup: int = 2,
+    image_size: int | None = None,
+    batch_size: int | None = None,
+) -> dict:
+    """Seconds per optimizer step (forward, backward, clipping, fused AdamW) of the preset's
+    policy at its batch, in float32 and under bfloat16 autocast (TrainConfig.precision, as
+    agents/common/train.py runs it), the two alternating step by step so that both see the
+    same load: `{"fp32_step_s", "bf16_step_s", "bf16_over_fp32", ...}`, medians."""
+    cfg = preset(preset_name, cond)
+    cfg = replace(cfg, tasks=("ReachTarget",), data_image_size=512, vocabulary=("a", "b"))
+    if image_size:
+        cfg = replace(cfg, model=replace(cfg.model, image_size=int(image_size)))
+    batch_size = batch_size or cfg.train.batch_size
+    generator = torch.Generator().manual_seed(0)
+    batch = training_batch(cfg, batch_size, generator)
+    steps = {}
+    for precision in ("fp32", "bf16"):
+        check_precision(replace(cfg.train, precision=precision), cfg.model.image_size)
+        torch.manual_seed(0)
+        model = ChunkPolicy(cfg).train()
+        if precision == "bf16":  # as the training loop has it
+            model = model.to(memory_format=torch.channels_last)
+        optimizer = torch.optim.AdamW(model.parameters(), lr=1e-4, fused=True)
+
+        def step(model=model, optimizer=optimizer, bf16=precision == "bf16"):
+            with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+                loss = model.loss(batch)
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+            optimizer.step()
+
+        steps[precision] = step
+    times = {precision: [] for precision in steps}
+    for i in range(warmup + repeats):
+        for precision, step in steps.items():
+            start = time.perf_counter()
+            step()
+            if i >= warmup:
+                times[precision].append(time.perf_counter() - start)
+    fp32, bf16 = (statistics.median(times[p]) for p in ("fp32", "bf16"))
+    return {
+        "fp32_step_s": fp32,
+        "bf16_step_s": bf16,
+        "bf16_over_fp32": bf16 / fp32,
+        "cond": cond,
+        "batch": batch_size,
+        "image_px": cfg.model.image_size,
+        "repeats": repeats,
+        "threads": torch.get_num_threads(),
+        "cpu_avx512_bf16": cpu_has_avx512_bf16(),
+    }
+
+
+def cpu_has_avx512_bf16() -> bool | None:
+    """Whether this CPU computes bfloat16 products natively (Linux: /proc/cpuinfo's flags);
+    None where that cannot be read. Without it bfloat16 is emulated and slower than float32."""
+    try:
+        text = open("/proc/cpuinfo").read()
+    except OSError:
+        return None
+    return any(f in text.split() for f in ("avx512_bf16", "amx_bf16"))

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from faf_sim.robot import constants as C
 
-from ..common.train_config import TrainConfig, build_dataclass
+from ..common.train_config import TrainConfig, build_dataclass, check_precision
 from .actions import ACTION_FRAMES, STATE_DIM
 from .privileged import PRIVILEGED_DIM
 
@@ -126,6 +126,7 @@ class PolicyConfig:
             raise ValueError(f"noise_scale must be >= 0, got {self.noise_scale}")
         if self.gripper_draws < 1:
             raise ValueError(f"gripper_draws must be >= 1, got {self.gripper_draws}")
+        check_precision(self.train, self.model.image_size)
 
     @property
     def state_dim(self) -> int:

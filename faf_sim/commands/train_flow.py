@@ -192,7 +192,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.device is not None:
         check_device(args.device)
-    cfg = build_config(args)
+    try:
+        cfg = build_config(args)
+    except ValueError as err:  # a combination of options no config allows, e.g. bf16 at 16 px
+        raise UserError(str(err)) from None
     data_dir = resolve_data_dir(args.data)
     check_inputs(args, cfg, data_dir)
     check_one_mujoco_data(data_dir)

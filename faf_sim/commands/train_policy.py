@@ -142,15 +142,16 @@ def build_config(args: argparse.Namespace):
 
     from faf_sim.agents.policy.config import preset, with_overrides
 
-    cfg = with_overrides(preset(args.preset, args.cond), **train_overrides(args))
+    cfg = preset(args.preset, args.cond)
+    if args.image_size:  # first: the train overrides are checked against it (bf16's minimum)
+        cfg = replace(cfg, model=replace(cfg.model, image_size=args.image_size))
+    cfg = with_overrides(cfg, **train_overrides(args))
     if args.tasks:
         cfg = replace(cfg, tasks=tuple(args.tasks))
     if args.flow_noise_prob is not None:
         cfg = replace(cfg, flow_noise=replace(cfg.flow_noise, prob=args.flow_noise_prob))
     if args.cameras:
         cfg = replace(cfg, model=replace(cfg.model, cameras=args.cameras))
-    if args.image_size:
-        cfg = replace(cfg, model=replace(cfg.model, image_size=args.image_size))
     if args.action_frame:
         cfg = replace(cfg, action_frame=args.action_frame)
     if args.image_pool:
@@ -192,7 +193,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.threads:
         torch.set_num_threads(args.threads)
-    cfg = build_config(args)
+    try:
+        cfg = build_config(args)
+    except ValueError as err:  # a combination of options no config allows, e.g. bf16 at 16 px
+        raise UserError(str(err)) from None
     check_inputs(args, cfg)
     try:
         prepared = prepare(cfg, args.data, args.split, args.extra_data)

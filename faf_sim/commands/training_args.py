@@ -16,12 +16,15 @@ from faf_sim.commands.errors import (
 )
 
 # option dest -> the TrainConfig field it overrides
-TRAIN_OVERRIDES = ("steps", "batch_size", "lr", "warmup_steps", "seed", "num_workers", "shift_px")
+TRAIN_OVERRIDES = (
+    "steps", "batch_size", "lr", "warmup_steps", "seed", "num_workers", "shift_px", "precision",
+)  # fmt: skip
 
 
 def add_training_arguments(p: argparse.ArgumentParser, snapshot_help: str) -> None:
     """--steps, --batch-size, --lr, --warmup-steps, --shift-px, --seed, --num-workers,
-    --resnet-weights, --device, --threads, --snapshot-steps, --stop-after and --no-progress."""
+    --precision, --resnet-weights, --device, --threads, --snapshot-steps, --stop-after and
+    --no-progress."""
     p.add_argument("--steps", type=positive_int, default=None, help="override the preset's steps")
     p.add_argument(
         "--batch-size", type=positive_int, default=None, help="override the global batch"
@@ -38,6 +41,14 @@ def add_training_arguments(p: argparse.ArgumentParser, snapshot_help: str) -> No
     )
     p.add_argument("--seed", type=non_negative_int, default=None)
     p.add_argument("--num-workers", type=non_negative_int, default=None)
+    p.add_argument(
+        "--precision",
+        choices=("fp32", "bf16"),
+        default=None,
+        help="forward-pass arithmetic (default: the preset's fp32); bf16: bfloat16 autocast "
+        "with float32 weights, ~0.6 of fp32's step time on a CPU with AVX512-BF16 "
+        "(lscpu: avx512_bf16) or a GPU, slower on a CPU without; eval runs float32 either way",
+    )
     p.add_argument(
         "--resnet-weights",
         type=existing_file,

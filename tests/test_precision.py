@@ -1,0 +1,141 @@
+"""Mixed precision in the one training loop (TrainConfig.precision): bfloat16 autocast with
+float32 weights, for the flow models and the policies alike, and float32 inference after it."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+
+from faf_sim.agents.common.checkpoint import CHECKPOINT_NAME
+from faf_sim.agents.common.train_config import BF16_MIN_IMAGE_PX, TrainConfig
+from faf_sim.agents.flow.config import preset as flow_preset
+from faf_sim.agents.flow.synthetic_data import write_task_file
+from faf_sim.agents.flow.training import train_flow
+from faf_sim.agents.policy.actor import load_policy
+from faf_sim.agents.policy.benchmark import random_batch
+from faf_sim.agents.policy.config import load_config
+from faf_sim.agents.policy.config import preset as policy_preset
+from faf_sim.agents.policy.training import train_policy
+from faf_sim.cli import main
+
+torch.set_num_threads(1)
+R_PX = 32
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory):
+    """Demos with the policy's cameras (CloseDrawer, 3) and a flow task's (BinPicking, 10)."""
+    out = tmp_path_factory.mktemp("precision_data")
+    write_task_file(out / "CloseDrawer.hdf5", "CloseDrawer", 3, R_PX, policy_obs=True)
+    return out
+
+
+def _policy_cfg(precision: str, steps: int = 3):
+    cfg = replace(policy_preset("tiny", "goal"), tasks=("CloseDrawer",))
+    cfg = replace(cfg, model=replace(cfg.model, image_size=BF16_MIN_IMAGE_PX))
+    return replace(cfg, train=replace(cfg.train, steps=steps, batch_size=4, precision=precision))
+
+
+def test_an_unknown_precision_and_bf16_below_its_image_size_are_refused_by_name():
+    with pytest.raises(ValueError, match="precision 'fp16'.*fp32, bf16"):
+        TrainConfig(precision="fp16")
+    assert TrainConfig().precision == "fp32"  # runs from before the option read as float32
+    for cfg in (policy_preset("tiny", "flow"), flow_preset("tiny")):  # 16 px
+        with pytest.raises(ValueError, match="at least 32 px, not 16"):
+            replace(cfg, train=replace(cfg.train, precision="bf16"))
+
+
+def test_bf16_weight_gradients_of_a_stride_2_convolution_repeat_from_2x2_maps_on():
+    """The kernel fault BF16_MIN_IMAGE_PX keeps runs away from: over a 1x1 map the bfloat16
+    weight gradient of ResNet-18's layer4 entry differs between two identical calls."""
+    conv = torch.nn.Conv2d(256, 512, 3, stride=2, padding=1, bias=False)
+    side = BF16_MIN_IMAGE_PX // 16  # layer4's input side at the smallest allowed image
+    x = torch.randn(16, 256, side, side, generator=torch.Generator().manual_seed(0))
+    grads = []
+    for _ in range(3):
+        conv.weight.grad = None
+        with torch.autocast("cpu", dtype=torch.bfloat16):
+            y = conv(x)
+        y.float().sum().backward()
+        grads.append(conv.weight.grad.clone())
+    assert all(torch.isfinite(g).all() and torch.equal(g, grads[0]) for g in grads)
+
+
+def test_bf16_changes_the_arithmetic_keeps_float32_weights_and_resumes_exactly(data, tmp_path):
+    runs = {}
+    for precision in ("fp32", "bf16"):
+        summary = train_policy(_policy_cfg(precision), data, tmp_path / precision, progress=False)
+        assert summary["step"] == 3 and np.isfinite(summary["loss"])
+        runs[precision] = torch.load(tmp_path / precision / CHECKPOINT_NAME, weights_only=False)
+    assert runs["bf16"]["config"]["train"]["precision"] == "bf16"
+    for key, value in runs["bf16"]["model"].items():  # master weights and EMA stay float32
+        if value.dtype.is_floating_point:
+            assert value.dtype == runs["bf16"]["ema"][key].dtype == torch.float32, key
+    # the same seed and batches: only the forward pass's rounding tells the two runs apart
+    differ = [
+        k
+        for k in runs["fp32"]["model"]
+        if not torch.equal(runs["fp32"]["model"][k], runs["bf16"]["model"][k])
+    ]
+    assert differ
+    # exact resume holds under autocast too
+    train_policy(_policy_cfg("bf16"), data, tmp_path / "resumed", stop_after=2, progress=False)
+    train_policy(_policy_cfg("bf16"), data, tmp_path / "resumed", progress=False)
+    resumed = torch.load(tmp_path / "resumed" / CHECKPOINT_NAME, weights_only=False)["model"]
+    for key, value in runs["bf16"]["model"].items():
+        torch.testing.assert_close(resumed[key], value, rtol=0, atol=0)
+    # a resume with the other precision is another config
+    with pytest.raises(ValueError, match="another config"):
+        train_policy(_policy_cfg("fp32"), data, tmp_path / "bf16", progress=False)
+
+
+def test_a_bf16_policy_run_predicts_float32_chunks(data, tmp_path):
+    train_policy(_policy_cfg("bf16", steps=2), data, tmp_path / "run", progress=False)
+    model, cfg = load_policy(tmp_path / "run")
+    assert cfg.train.precision == "bf16"
+    batch = random_batch(model, torch.Generator().manual_seed(0))
+    batch["goal"] = torch.rand(1, 3, cfg.model.image_size, cfg.model.image_size)
+    chunk = model.predict(batch, generator=torch.Generator().manual_seed(1))
+    assert chunk.dtype == torch.float32 and torch.isfinite(chunk).all()
+
+
+def test_a_flow_model_trains_under_bf16(tmp_path):
+    data = tmp_path / "flow_data"
+    data.mkdir()
+    write_task_file(data / "BinPicking.hdf5", "BinPicking", 10, R_PX)
+    cfg = flow_preset("tiny")
+    cfg = replace(cfg, model=replace(cfg.model, image_size=BF16_MIN_IMAGE_PX))
+    cfg = replace(cfg, train=replace(cfg.train, steps=2, log_every=1, precision="bf16"))
+    cfg = replace(cfg, data=replace(cfg.data, zero_shot_tasks=()))
+    summary = train_flow(cfg, data, tmp_path / "run", progress=False)
+    assert summary["step"] == 2 and np.isfinite(summary["loss"])
+
+
+def test_train_policy_precision_option_reaches_the_run(data, tmp_path, capsys):
+    out = tmp_path / "cli"
+    args = ["train-policy", "--cond", "goal", "--data", str(data), "--preset", "tiny"]
+    args += ["--out", str(out), "--steps", "2", "--batch-size", "4", "--no-progress"]
+    # the tiny preset's 16 px: refused by name, before anything is written
+    assert main(args + ["--precision", "bf16"]) == 2
+    assert "bf16 needs images of at least 32 px, not 16" in capsys.readouterr().err
+    assert not out.exists()
+    assert main(args + ["--precision", "bf16", "--image-size", "32"]) == 0
+    assert load_config(out / "config.json").train.precision == "bf16"
+    assert json.loads((out / "config.json").read_text())["train"]["precision"] == "bf16"
+    with pytest.raises(SystemExit):
+        main(args + ["--precision", "fp16"])
+    assert "invalid choice: 'fp16'" in capsys.readouterr().err
+
+
+def test_bench_train_prints_both_precisions_step_times(capsys):
+    args = ["bench-train", "--preset", "tiny", "--image-size", "32", "--cond", "goal"]
+    assert main(args + ["--batch-size", "4", "--repeats", "1", "--warmup", "0"]) == 0
+    line = json.loads(capsys.readouterr().out)
+    assert line["fp32_step_s"] > 0 and line["bf16_step_s"] > 0 and line["image_px"] == 32
+    assert line["bf16_over_fp32"] == pytest.approx(line["bf16_step_s"] / line["fp32_step_s"], 0.05)
+    assert line["batch"] == 4 and line["cond"] == "goal"
+    assert line["cpu_avx512_bf16"] in (True, False)
