@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# The methods of the paper's Table 3 at eight times the cpu preset's training, on one set of
+# demos, in bfloat16 (results/closed_loop/long_bf16/).
+#
+# results/closed_loop/single_task/ trained the flow-conditioned policy on a 20,000-step
+# schedule and stopped it at step 14400 by a validation rule: 47% as the Oracle, 39% driven by
+# Flow as Flow's flows on the report seeds. DP-Goal and DP-Lang have no row at that training:
+# their runs were lost with the machine before they got there, and today's default collect
+# gives other demos than that run's (the table pick experts changed after it: BinPicking and
+# BussingTable take other seeds), so their rows need the flow run remade beside them.
+# `--precision bf16` (results/precision/: 0.67 of float32's time per step, the same validation
+# success) makes the four runs about 5 h on a 2-core machine with AVX512-BF16, instead of ~8.
+#
+# Every run takes the earlier long run's schedule and stop, fixed before any of these was
+# scored: 20,000 steps, snapshots at 3600, 7200, 10800 and 14400, the report row at 14400.
+#
+#   STAGE=train-flow bash scripts/policy_long_bf16.sh   # the flow-conditioned policy (~80 min at 2 threads)
+#   STAGE=train-goal bash scripts/policy_long_bf16.sh   # DP-Goal (~110 min); train-lang: DP-Lang
+#   STAGE=flow-faf bash scripts/policy_long_bf16.sh     # Flow as Flow on the same demos (1800 steps, ~20 min)
+#   STAGE=report bash scripts/policy_long_bf16.sh       # the rows the trained runs allow, 13 x 20 episodes each (~25 min a row)
+#   STAGE=table bash scripts/policy_long_bf16.sh        # Table 3 of those rows, paired on the episodes
+#
+# Every step resumes: rerun a training to go on from its checkpoint, the report one JSON per
+# row and task. Never run an eval beside a 2-thread training.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+STAGE=${STAGE:?name a STAGE: train-flow, train-goal, train-lang, flow-faf, report or table}
+DATA=${DATA:-data_firm}   # faf-sim collect --tasks all --episodes 30 --out data_firm/ (the default collect)
+RUNS=${RUNS:-runs}
+OUT=${OUT:-results/closed_loop/long_bf16}
+THREADS=${THREADS:-2}
+WORKERS=${WORKERS:-2}
+EVAL_THREADS=${EVAL_THREADS:-1}   # torch threads per eval worker: episodes replay at one count
+ROOT="$RUNS/long_bf16"
+STOP=14400
+SNAPSHOTS=3600,7200,10800,14400
+
+train_long() {  # COND: the cpu preset on the 20,000-step schedule, stopped at STOP
+  faf-sim train-policy --cond "$1" --data "$DATA" --preset cpu --precision bf16 --steps 20000 \
+    --snapshot-steps "$SNAPSHOTS" --stop-after "$STOP" --out "$ROOT/policy_$1" \
+    --threads "$THREADS" --no-progress
+}
+snapshot() { echo "$ROOT/policy_$1/snapshots/policy_$1_step$STOP"; }
+
+case $STAGE in
+  train-flow) train_long flow ;;
+  train-goal) train_long goal ;;
+  train-lang) train_long lang ;;
+  flow-faf)
+    faf-sim train-flow --method faf --data "$DATA" --preset cpu --zero-shot-tasks '' \
+      --out "$ROOT/flow_faf" --threads "$THREADS" --no-progress
+    ;;
+  report)
+    mkdir -p "$OUT/episodes"
+    source scripts/study_eval.sh
+    # method:conditioning run:flow run ("" for none); a row is run once its runs exist
+    for row in oracle:flow: faf:flow:"$ROOT/flow_faf" dp-goal:goal: dp-lang:lang:; do
+      IFS=: read -r method cond flow_run <<< "$row"
+      snap=$(snapshot "$cond")
+      if [[ ! -d $snap || ( -n $flow_run && ! -f $flow_run/train_summary.json ) ]]; then
+        echo "$method: skipped, $snap or ${flow_run:-its flow run} not trained yet" >&2
+        continue
+      fi
+      for t in $BENCHMARK_TASKS; do
+        eval_row "$method" "$method@step$STOP" "$snap" 1000 20 "$t" \
+          ${flow_run:+--flow-run "$flow_run"}
+      done
+    done
+    ;;
+  table)
+    faf-sim eval-table "$OUT"/episodes/*@step${STOP}_*.json --common-episodes \
+      --json "$OUT/report.json"
+    for run in "$ROOT"/policy_* "$ROOT"/flow_faf; do  # the runs' records, not their checkpoints
+      [[ -d $run ]] || continue
+      mkdir -p "$OUT/run/$(basename "$run")"
+      cp "$run"/{config.json,loss.csv,train_data.json} "$OUT/run/$(basename "$run")/"
+    done
+    ;;
+  *) echo "unknown STAGE $STAGE" >&2; exit 2 ;;
+esac
