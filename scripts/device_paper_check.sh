@@ -10,7 +10,8 @@
 #   PRESET=tiny DEVICE=cpu STEPS=4 BATCH=16 DIFFUSION_BATCH=8 bash scripts/device_paper_check.sh  # CPU smoke test
 #
 # Writes to $OUT (the device tool's folder; a temporary one elsewhere): bench_flow.json,
-# summary.json and each run's loss.csv. Knobs: PRESET, DEVICE, STEPS, BATCH, DIFFUSION_BATCH.
+# summary.json and each run's loss.csv. Knobs: PRESET, DEVICE, STEPS, BATCH, DIFFUSION_BATCH,
+# PRECISION (fp32, or bf16: train --precision bf16, bfloat16 autocast as GPUs usually train).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -29,6 +30,7 @@ DEVICE=${DEVICE:-cuda}
 STEPS=${STEPS:-60}
 BATCH=${BATCH:-512}
 DIFFUSION_BATCH=${DIFFUSION_BATCH:-64}
+PRECISION=${PRECISION:-fp32}
 IMAGE_PX=$([[ $PRESET == paper ]] && echo 256 || echo 32)
 RUNS=$(mktemp -d)
 export PYTHONUNBUFFERED=1
@@ -55,7 +57,8 @@ for method in faf fm diffusion; do
     echo "== train-flow --method $method --preset $PRESET: $STEPS steps at batch $batch"
     python3 -m faf_sim.cli train-flow --method "$method" --preset "$PRESET" \
         --data "synthetic:$IMAGE_PX:8" --steps "$STEPS" --batch-size "$batch" \
-        --warmup-steps 5 --device "$DEVICE" --no-progress --out "$RUNS/$method"
+        --warmup-steps 5 --precision "$PRECISION" --device "$DEVICE" --no-progress \
+        --out "$RUNS/$method"
     cp "$RUNS/$method/loss.csv" "$OUT/loss_$method.csv"
     rm -f "$RUNS/$method/checkpoint.pt"  # ~8 GB at the paper preset; the figures are in loss.csv
 done
