@@ -65,6 +65,18 @@ class EMA:
                 ema_p.copy_(p)
 
 
+def in_precision(model: torch.nn.Module, precision: str) -> torch.nn.Module:
+    """`model` laid out for training in `precision` (TrainConfig.precision): for bf16 its 4D
+    weights channels-last, the layout oneDNN's bfloat16 convolutions take; else as it is."""
+    return model.to(memory_format=torch.channels_last) if precision == "bf16" else model
+
+
+def forward_precision(device_type: str, precision: str):
+    """The context a forward pass in `precision` runs in: bfloat16 autocast for bf16 (the
+    weights stay float32, so no loss scaling), a no-op for fp32."""
+    return torch.autocast(device_type, dtype=torch.bfloat16, enabled=precision == "bf16")
+
+
 def _distributed() -> tuple[int, int, int]:
     """(rank, world_size, local_rank); initialises the process group when WORLD_SIZE > 1."""
     world = int(os.environ.get("WORLD_SIZE", "1"))
@@ -150,10 +162,7 @@ def train(
     steps_per_epoch = len(loader)
 
     torch.manual_seed(tc.seed + rank)
-    model = build_model().to(device)
-    bf16 = tc.precision == "bf16"
-    if bf16:  # oneDNN's bfloat16 convolutions take channels-last; 4D weights only are changed
-        model = model.to(memory_format=torch.channels_last)
+    model = in_precision(build_model().to(device), tc.precision)
     ema = EMA(model, tc.ema_decay)
     fused = torch.device(device).type in ("cpu", "cuda")  # one kernel for all tensors: ~7x faster
     opt = torch.optim.AdamW(model.parameters(), lr=tc.lr, weight_decay=tc.weight_decay, fused=fused)
@@ -233,7 +242,7 @@ def train(
             batch = {key: val.to(device, non_blocking=True) for key, val in batch.items()}
             if augment is not None:
                 batch = augment(batch, step, rank)
-            with torch.autocast(torch.device(device).type, dtype=torch.bfloat16, enabled=bf16):
+            with forward_precision(torch.device(device).type, tc.precision):
                 loss = net(batch)
             opt.zero_grad(set_to_none=True)
             loss.backward()

@@ -11,6 +11,7 @@ from dataclasses import replace
 
 import torch
 
+from ..common.train import forward_precision, in_precision
 from ..common.train_config import check_precision
 from .actions import ACTION_DIM
 from .config import preset
@@ -20,12 +21,17 @@ from .model import ChunkPolicy
 
 def random_batch(model: ChunkPolicy, generator: torch.Generator) -> dict:
     """A batch-1 input of the policy's format (random images, state and flow)."""
-    cfg = model.cfg
+    return random_inputs(model.cfg, generator)
+
+
+def random_inputs(cfg, generator: torch.Generator, batch_size: int = 1) -> dict:
+    """An input of the policy of `cfg` (random camera images, state and flow)."""
+    b = batch_size
     size = cfg.model.image_size
-    batch = {c: torch.rand(1, 3, size, size, generator=generator) for c in cfg.model.cameras}
-    batch["state"] = torch.randn(1, cfg.state_dim, generator=generator)
-    batch["flow"] = torch.rand(1, cfg.horizon, cfg.num_points, 2, generator=generator) * 2 - 1
-    batch["point_is_ee"] = torch.rand(1, cfg.num_points, generator=generator) < 0.1
+    batch = {c: torch.rand(b, 3, size, size, generator=generator) for c in cfg.model.cameras}
+    batch["state"] = torch.randn(b, cfg.state_dim, generator=generator)
+    batch["flow"] = torch.rand(b, cfg.horizon, cfg.num_points, 2, generator=generator) * 2 - 1
+    batch["point_is_ee"] = torch.rand(b, cfg.num_points, generator=generator) < 0.1
     return batch
 
 
@@ -77,16 +83,13 @@ def benchmark(preset_name: str = "cpu", repeats: int = 20, warmup: int = 3, ode_
 
 
 def training_batch(cfg, batch_size: int, generator: torch.Generator) -> dict:
-    """A training batch of the policy's format (random images, state, actions and condition)."""
-    size = cfg.model.image_size
-    images = list(cfg.model.cameras) + (["goal"] if cfg.cond == "goal" else [])
-    batch = {c: torch.rand(batch_size, 3, size, size, generator=generator) for c in images}
-    batch["state"] = torch.randn(batch_size, cfg.state_dim, generator=generator)
+    """A training batch of the policy of `cfg`: `random_inputs`' and the chunk of actions, and
+    the goal image or instruction words of its conditioning."""
+    batch = random_inputs(cfg, generator, batch_size)
     batch["actions"] = torch.randn(batch_size, cfg.chunk, ACTION_DIM, generator=generator)
-    if cfg.cond == "flow":
-        flow = torch.rand(batch_size, cfg.horizon, cfg.num_points, 2, generator=generator)
-        batch["flow"] = flow * 2 - 1
-        batch["point_is_ee"] = torch.rand(batch_size, cfg.num_points, generator=generator) < 0.1
+    if cfg.cond == "goal":
+        size = cfg.model.image_size
+        batch["goal"] = torch.rand(batch_size, 3, size, size, generator=generator)
     if cfg.cond == "lang":
         batch["words"] = torch.randint(2, 4, (batch_size, MAX_WORDS), generator=generator)
     return batch
@@ -109,19 +112,16 @@ def train_step_benchmark(
     if image_size:
         cfg = replace(cfg, model=replace(cfg.model, image_size=int(image_size)))
     batch_size = batch_size or cfg.train.batch_size
-    generator = torch.Generator().manual_seed(0)
-    batch = training_batch(cfg, batch_size, generator)
+    batch = training_batch(cfg, batch_size, torch.Generator().manual_seed(0))
     steps = {}
     for precision in ("fp32", "bf16"):
         check_precision(replace(cfg.train, precision=precision), cfg.model.image_size)
         torch.manual_seed(0)
-        model = ChunkPolicy(cfg).train()
-        if precision == "bf16":  # as the training loop has it
-            model = model.to(memory_format=torch.channels_last)
+        model = in_precision(ChunkPolicy(cfg).train(), precision)  # as the training loop has it
         optimizer = torch.optim.AdamW(model.parameters(), lr=1e-4, fused=True)
 
-        def step(model=model, optimizer=optimizer, bf16=precision == "bf16"):
-            with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        def step(model=model, optimizer=optimizer, precision=precision):
+            with forward_precision("cpu", precision):
                 loss = model.loss(batch)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
@@ -154,7 +154,7 @@ def cpu_has_avx512_bf16() -> bool | None:
     """Whether this CPU computes bfloat16 products natively (Linux: /proc/cpuinfo's flags);
     None where that cannot be read. Without it bfloat16 is emulated and slower than float32."""
     try:
-        text = open("/proc/cpuinfo").read()
+        flags = set(open("/proc/cpuinfo").read().split())
     except OSError:
         return None
-    return any(f in text.split() for f in ("avx512_bf16", "amx_bf16"))
+    return bool(flags & {"avx512_bf16", "amx_bf16"})
