@@ -39,7 +39,7 @@ class TrainConfig:
     # the arithmetic of the forward pass: "fp32", or "bf16": torch.autocast to bfloat16 (the
     # weights, their gradients, the optimizer and EMA stay float32, so no loss scaling) with the
     # convolutions' weights in channels-last order, the layout oneDNN's bfloat16 kernels take.
-    # On a CPU with AVX512-BF16 a cpu-preset policy step takes ~0.6 of fp32's time
+    # On a CPU with AVX512-BF16 a cpu-preset policy step takes about 0.67 of fp32's time
     # (results/precision/); on one without, bfloat16 is emulated and slower. On a GPU it is
     # the usual mixed precision. Inference (eval, eval-flow) runs float32 either way.
     precision: str = "fp32"

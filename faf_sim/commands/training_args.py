@@ -46,7 +46,7 @@ def add_training_arguments(p: argparse.ArgumentParser, snapshot_help: str) -> No
         choices=("fp32", "bf16"),
         default=None,
         help="forward-pass arithmetic (default: the preset's fp32); bf16: bfloat16 autocast "
-        "with float32 weights, ~0.6 of fp32's step time on a CPU with AVX512-BF16 "
+        "with float32 weights, about 0.67 of fp32's step time on a CPU with AVX512-BF16 "
         "(lscpu: avx512_bf16) or a GPU, slower on a CPU without; eval runs float32 either way",
     )
     p.add_argument(
