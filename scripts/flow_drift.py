@@ -57,8 +57,14 @@ def main(argv=None) -> int:
     if args.threads:
         torch.set_num_threads(args.threads)
     check_disjoint_seeds(args.data, args.test_data)
-    out = {"meta": {"argv": sys.argv, "commit": git_commit(mark_dirty=True),
-                    "deltas_px": list(DEFAULT_DELTAS_PX)}, "runs": {}}
+    out = {
+        "meta": {
+            "argv": sys.argv,
+            "commit": git_commit(mark_dirty=True),
+            "deltas_px": list(DEFAULT_DELTAS_PX),
+        },
+        "runs": {},
+    }
     kicks = [float(v) for v in args.kicks.split(",")] if args.kicks else []
     if (args.no_drift or args.png) and not kicks:
         parser.error("--no-drift and --png need --kicks")

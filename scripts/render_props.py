@@ -31,13 +31,20 @@ def prop_scene(name: str) -> mujoco.MjSpec:
     spec = mujoco.MjSpec()
     spec.visual.headlight.ambient = [0.45, 0.45, 0.45]
     spec.visual.headlight.diffuse = [0.5, 0.5, 0.5]
-    tex = spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
-                           builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=64, height=64,
-                           rgb1=[0.82, 0.82, 0.8], rgb2=[0.74, 0.74, 0.72])
+    tex = spec.add_texture(
+        name="grid",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        width=64,
+        height=64,
+        rgb1=[0.82, 0.82, 0.8],
+        rgb2=[0.74, 0.74, 0.72],
+    )
     spec.add_material(name="grid", texrepeat=[8, 8], textures=["", "grid"])
     del tex
-    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.1],
-                            material="grid")
+    spec.worldbody.add_geom(
+        name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.1], material="grid"
+    )
     spec.worldbody.add_light(name="sun", pos=[-1, -1, 3], dir=[0.3, 0.3, -1], castshadow=False)
     attach_prop(spec, name, pos=(0, 0, 0), free=False)
     if name == "mug_stand":
@@ -83,7 +90,7 @@ def main() -> None:
     sheet = np.full((rows * args.px, args.cols * args.px, 3), 255, np.uint8)
     for i, tile in enumerate(tiles):
         r, c = divmod(i, args.cols)
-        sheet[r * args.px:(r + 1) * args.px, c * args.px:(c + 1) * args.px] = tile
+        sheet[r * args.px : (r + 1) * args.px, c * args.px : (c + 1) * args.px] = tile
     write_rgb_png(sheet, args.out)
     print(f"wrote {args.out} ({len(tiles)} props)")
 

@@ -377,26 +377,29 @@ def close_panel_expert(
     behind = panel_point(start_rad, along, behind_m)
     top = panel_point(open_rad, sweep.length_m, behind_m)
     clear_z_m = top[2] + rng.uniform(*sweep.clearance_range_m)
-    above = np.array([behind[0] + rng.uniform(-0.01, 0.01),
-                      behind[1] + rng.uniform(-0.02, 0.02), clear_z_m])
+    above = np.array(
+        [behind[0] + rng.uniform(-0.01, 0.01), behind[1] + rng.uniform(-0.02, 0.02), clear_z_m]
+    )
     raised = np.array([ee[0], ee[1], clear_z_m])
     drive_s = settled_drive_s(env, above)
     # Off the closed panel: up its normal and back towards the hinge, then away.
     rested = panel_point(0.0, along - 0.05, 0.03)
     noun = sweep.noun
     expert = StagedExpert(env)
-    expert.plan([
-        Segment(tip_pose(raised), 2.5 * slow, gripper=1.0, name="raise the hand"),
-        Segment(tip_pose(above), drive_s * slow, name=f"reach over the {noun}"),
-        Wait(expert.ee_reached(0.015), 4.0, name="wait for the base"),
-        Segment(None, rng.uniform(0.2, 0.6), name="pause"),
-        Segment(tip_pose(behind), 1.5 * slow, name=f"lower behind the {noun}"),
-        Wait(expert.ee_reached(0.015), 2.0, name=f"settle behind the {noun}"),
-        *path_segments(sweep_pose, 5.0 * slow, env.control_dt, f"sweep the {noun} shut"),
-        Segment(tip_pose(rested), 1.0 * slow, name="ease off"),
-        Segment(tip_pose(rested + [0, 0, 0.12]), 1.2 * slow, name="lift away"),
-        Segment(None, 1.0, name="hold"),
-    ])
+    expert.plan(
+        [
+            Segment(tip_pose(raised), 2.5 * slow, gripper=1.0, name="raise the hand"),
+            Segment(tip_pose(above), drive_s * slow, name=f"reach over the {noun}"),
+            Wait(expert.ee_reached(0.015), 4.0, name="wait for the base"),
+            Segment(None, rng.uniform(0.2, 0.6), name="pause"),
+            Segment(tip_pose(behind), 1.5 * slow, name=f"lower behind the {noun}"),
+            Wait(expert.ee_reached(0.015), 2.0, name=f"settle behind the {noun}"),
+            *path_segments(sweep_pose, 5.0 * slow, env.control_dt, f"sweep the {noun} shut"),
+            Segment(tip_pose(rested), 1.0 * slow, name="ease off"),
+            Segment(tip_pose(rested + [0, 0, 0.12]), 1.2 * slow, name="lift away"),
+            Segment(None, 1.0, name="hold"),
+        ]
+    )
     return expert
 
 
@@ -493,16 +496,22 @@ def push_front_expert(
     push_s = max(min_push_s, (open_m + 0.02) / 0.07)
     reach_name, push_name = names
     expert = StagedExpert(env)
-    expert.plan([
-        Segment(tip_pose(standoff), settled_drive_s(env, standoff) * slow, gripper=1.0,
-                name=reach_name),
-        Wait(expert.ee_reached(0.015), 4.0, name="wait for the base"),
-        Segment(tip_pose(contact), 1.0 * slow, name="touch the front"),
-        Segment(tip_pose(pushed), push_s * slow, name=push_name),
-        Segment(None, rng.uniform(0.2, 0.5), name="pause"),
-        Segment(tip_pose(backed), 1.5 * slow, name="back off"),
-        Segment(None, 1.0, name="hold"),
-    ])
+    expert.plan(
+        [
+            Segment(
+                tip_pose(standoff),
+                settled_drive_s(env, standoff) * slow,
+                gripper=1.0,
+                name=reach_name,
+            ),
+            Wait(expert.ee_reached(0.015), 4.0, name="wait for the base"),
+            Segment(tip_pose(contact), 1.0 * slow, name="touch the front"),
+            Segment(tip_pose(pushed), push_s * slow, name=push_name),
+            Segment(None, rng.uniform(0.2, 0.5), name="pause"),
+            Segment(tip_pose(backed), 1.5 * slow, name="back off"),
+            Segment(None, 1.0, name="hold"),
+        ]
+    )
     return expert
 
 

@@ -78,20 +78,27 @@ class OpenDrawerEnv(TabletopDrawerEnv):
         pulled = self.front_point(pull_m, y, GRASP_DEPTH_M)
         released = self.front_point(pull_m, y, GRASP_DEPTH_M + 0.1)
         expert = StagedExpert(self)
-        expert.plan([
-            Segment(np.concatenate([standoff, quat]), settled_drive_s(self, standoff) * slow,
-                    gripper=0.0, name="reach the handle"),
-            Wait(expert.ee_reached(0.01), 4.0, name="wait for the base"),
-            Segment(np.concatenate([grasp, quat]), 1.5 * slow, name="slide onto the handle"),
-            Wait(expert.ee_reached(0.006), 1.5, name="settle on the handle"),
-            Segment(None, 1.0 * slow, gripper=1.0, name="grasp the handle"),
-            Segment(None, rng.uniform(0.3, 0.6), name="let the grasp settle"),
-            Segment(np.concatenate([pulled, quat]), pull_m / 0.06 * slow,
-                    name="pull by backing up"),
-            Segment(None, 0.5, name="hold"),
-            Segment(None, 1.0, gripper=0.0, name="release"),
-            Segment(np.concatenate([released, quat]), 1.5, name="back off"),
-        ])
+        expert.plan(
+            [
+                Segment(
+                    np.concatenate([standoff, quat]),
+                    settled_drive_s(self, standoff) * slow,
+                    gripper=0.0,
+                    name="reach the handle",
+                ),
+                Wait(expert.ee_reached(0.01), 4.0, name="wait for the base"),
+                Segment(np.concatenate([grasp, quat]), 1.5 * slow, name="slide onto the handle"),
+                Wait(expert.ee_reached(0.006), 1.5, name="settle on the handle"),
+                Segment(None, 1.0 * slow, gripper=1.0, name="grasp the handle"),
+                Segment(None, rng.uniform(0.3, 0.6), name="let the grasp settle"),
+                Segment(
+                    np.concatenate([pulled, quat]), pull_m / 0.06 * slow, name="pull by backing up"
+                ),
+                Segment(None, 0.5, name="hold"),
+                Segment(None, 1.0, gripper=0.0, name="release"),
+                Segment(np.concatenate([released, quat]), 1.5, name="back off"),
+            ]
+        )
         return expert
 
     # ------------------------------------------------------------------ test states

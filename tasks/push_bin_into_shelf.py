@@ -97,8 +97,9 @@ class PushBinIntoShelfEnv(SlidingFrontEnv):
     def make_expert(self, rng: np.random.Generator) -> StagedExpert:
         slow = 1.0 / rng.uniform(0.8, 1.2)
         y = rng.uniform(-PUSH_Y_RANGE_M, PUSH_Y_RANGE_M)
-        quat = hand_quat(self.prop_yaw_rad + rng.uniform(-0.1, 0.1),
-                         TOOL_PITCH_RAD + rng.uniform(-0.1, 0.1))
+        quat = hand_quat(
+            self.prop_yaw_rad + rng.uniform(-0.1, 0.1), TOOL_PITCH_RAD + rng.uniform(-0.1, 0.1)
+        )
         names = ("reach the bin", "push the bin in")
         return push_front_expert(self, rng, slow, y, quat, min_push_s=2.5, names=names)
 
@@ -107,6 +108,7 @@ class PushBinIntoShelfEnv(SlidingFrontEnv):
             StateCase("bin in its slot, hand away", True, joint_at(0.003)),
             StateCase("bin 1 cm short of its slot", False, joint_at(CLOSED_M + 0.01)),
             StateCase("bin half out", False, joint_at(0.14)),
-            StateCase("bin in but the hand still on it", False,
-                      pressed_front_case(0.0, TOOL_PITCH_RAD)),
+            StateCase(
+                "bin in but the hand still on it", False, pressed_front_case(0.0, TOOL_PITCH_RAD)
+            ),
         ]

@@ -152,8 +152,7 @@ class PushChairEnv(FafEnv):
         aligned = abs(yaw) <= ALIGNED_RAD
         return {
             "success": bool(
-                under and aligned and upright > UPRIGHT_COS and speed < AT_REST_M_S
-                and not touching
+                under and aligned and upright > UPRIGHT_COS and speed < AT_REST_M_S and not touching
             ),
             "chair_depth_m": depth,
             "chair_y_m": float(pos[1]),
@@ -197,18 +196,26 @@ class PushChairEnv(FafEnv):
         standoff = self._backrest_point(rng.uniform(-0.02, 0.02), rng.uniform(0.08, 0.12))
         retreat = [
             Segment(None, rng.uniform(0.2, 0.5), name="pause"),
-            Segment(lambda: tip_pose(self._backrest_point(0.0, 0.15)), 1.5 * slow,
-                    name="back off"),
+            Segment(lambda: tip_pose(self._backrest_point(0.0, 0.15)), 1.5 * slow, name="back off"),
             Segment(None, 1.0, name="hold"),
         ]
         expert = PushChairExpert(self, retreat)
-        expert.plan([
-            Segment(tip_pose(standoff), settled_drive_s(self, standoff) * slow, gripper=1.0,
-                    name="reach the backrest"),
-            Wait(expert.ee_reached(0.015), 4.0, name="wait for the base"),
-            Segment(lambda: tip_pose(self._backrest_point(0.0, 0.01)), 1.0 * slow,
-                    name="touch the backrest"),
-        ])
+        expert.plan(
+            [
+                Segment(
+                    tip_pose(standoff),
+                    settled_drive_s(self, standoff) * slow,
+                    gripper=1.0,
+                    name="reach the backrest",
+                ),
+                Wait(expert.ee_reached(0.015), 4.0, name="wait for the base"),
+                Segment(
+                    lambda: tip_pose(self._backrest_point(0.0, 0.01)),
+                    1.0 * slow,
+                    name="touch the backrest",
+                ),
+            ]
+        )
         return expert
 
     # ------------------------------------------------------------------ test states
@@ -217,7 +224,10 @@ class PushChairEnv(FafEnv):
             def apply(env: FafEnv) -> None:
                 x = TABLE_NEAR_EDGE_X_M + depth_m
                 env.data.qpos[env._free_qpos : env._free_qpos + 7] = [
-                    x, y_m, 0.0, *yaw_quat(yaw_rad)
+                    x,
+                    y_m,
+                    0.0,
+                    *yaw_quat(yaw_rad),
                 ]
                 env.data.qvel[env._free_dof : env._free_dof + 6] = 0.0
 
@@ -233,7 +243,8 @@ class PushChairEnv(FafEnv):
         return [
             StateCase("chair under the table, aligned", True, put_chair(0.18, 0.05, 0.1)),
             StateCase("chair 2 cm short of under", False, put_chair(UNDER_DEPTH_M - 0.02, 0, 0)),
-            StateCase("chair under but turned 20 deg", False,
-                      put_chair(0.18, 0.0, np.deg2rad(20.0))),
+            StateCase(
+                "chair under but turned 20 deg", False, put_chair(0.18, 0.0, np.deg2rad(20.0))
+            ),
             StateCase("chair under but tipped over", False, tipped),
         ]

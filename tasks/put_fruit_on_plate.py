@@ -46,8 +46,6 @@ RELEASE_GAP_M = 0.012  # fruit bottom above the plate surface when the hand open
 class PutFruitOnPlateEnv(pp.PickPlaceEnv):
     """Put <fruit> on the plate (see the module docstring)."""
 
-
-
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         model = self.model

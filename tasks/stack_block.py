@@ -52,8 +52,6 @@ GRASP_HEIGHT_M = BLOCK_SIZE_M / 2
 class StackBlockEnv(pp.PickPlaceEnv):
     """Stack block (see the module docstring)."""
 
-
-
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         model = self.model

@@ -88,24 +88,29 @@ class StackCupEnv(FafEnv):
         attach_prop(spec, TABLE, TABLE_POS_M, yaw_quat(TABLE_YAW_RAD))
         # Placeholder poses: `_initialize_episode` places both cups.
         attach_prop(spec, CUP, (0.5, -0.2, TABLE_TOP_Z_M), prefix=SOURCE_PREFIX)
-        attach_prop(spec, CUP, (0.5, 0.2, TABLE_TOP_Z_M), prefix=TARGET_PREFIX,
-                    rgba=TARGET_CUP_RGBA)
+        attach_prop(
+            spec, CUP, (0.5, 0.2, TABLE_TOP_Z_M), prefix=TARGET_PREFIX, rgba=TARGET_CUP_RGBA
+        )
 
     # ------------------------------------------------------------------ episode
     def _initialize_episode(self, rng: np.random.Generator, options: dict[str, Any]) -> None:
         self.source_side = 1.0 if rng.uniform() < 0.5 else -1.0  # +1: the cup to move on the left
-        for joint, side in ((SOURCE_CUP_FREE, self.source_side),
-                            (TARGET_CUP_FREE, -self.source_side)):
+        for joint, side in (
+            (SOURCE_CUP_FREE, self.source_side),
+            (TARGET_CUP_FREE, -self.source_side),
+        ):
             angle = LAYOUT_BEARING_RAD + side * rng.uniform(*CUP_BEARING_RAD)
             distance = rng.uniform(*CUP_DISTANCE_M)
             pos = [distance * np.cos(angle), distance * np.sin(angle), TABLE_TOP_Z_M]
             self.set_free_joint_pose(joint, pos, yaw_quat(rng.uniform(-np.pi, np.pi)))
-        self.set_robot_qpos({
-            "base_x": rng.uniform(-0.03, 0.03),
-            "base_y": rng.uniform(-0.03, 0.03),
-            "base_yaw": rng.uniform(-np.deg2rad(5.0), np.deg2rad(5.0)),
-            "arm_lift_joint": rng.uniform(*START_ARM_LIFT_M),  # the hand starts above the cups
-        })
+        self.set_robot_qpos(
+            {
+                "base_x": rng.uniform(-0.03, 0.03),
+                "base_y": rng.uniform(-0.03, 0.03),
+                "base_yaw": rng.uniform(-np.deg2rad(5.0), np.deg2rad(5.0)),
+                "arm_lift_joint": rng.uniform(*START_ARM_LIFT_M),  # the hand starts above the cups
+            }
+        )
 
     def instruction(self) -> str:
         return "Stack cup"
@@ -135,16 +140,20 @@ class StackCupEnv(FafEnv):
         tilt_source = float(np.arccos(np.clip(source_up, -1.0, 1.0)))
         tilt_target = float(np.arccos(np.clip(axis[2], -1.0, 1.0)))
         dof = self._source_dof
-        speed = float(np.linalg.norm(self.data.qvel[dof:dof + 3]))
+        speed = float(np.linalg.norm(self.data.qvel[dof : dof + 3]))
         released = not self._fingers_touch(self._source_id)
         hand_distance_m = float(np.linalg.norm(self.ee_pose()[:3] - source_pos))
-        nested = (bottom_below_rim_m > 0.0 and axis_offset_m < NEST_AXIS_TOLERANCE_M
-                  and bottom_below_rim_m < CUP_HEIGHT_M)
+        nested = (
+            bottom_below_rim_m > 0.0
+            and axis_offset_m < NEST_AXIS_TOLERANCE_M
+            and bottom_below_rim_m < CUP_HEIGHT_M
+        )
         upright = max(tilt_source, tilt_target) < UPRIGHT_TOLERANCE_RAD
         at_rest = speed < REST_SPEED_M_S
         return {
-            "success": bool(nested and upright and at_rest and released
-                            and hand_distance_m > HAND_CLEAR_M),
+            "success": bool(
+                nested and upright and at_rest and released and hand_distance_m > HAND_CLEAR_M
+            ),
             "bottom_below_rim_m": bottom_below_rim_m,
             "axis_offset_m": axis_offset_m,
             "cup_tilt_rad": max(tilt_source, tilt_target),
@@ -197,8 +206,9 @@ class StackCupEnv(FafEnv):
         def into_target() -> np.ndarray:
             target = self.data.xpos[self._target_id]
             site = target - held_offset()
-            site[2] = self.ee_pose()[2] - (self.data.xpos[self._source_id][2]
-                                           - target[2] - release_m)
+            site[2] = self.ee_pose()[2] - (
+                self.data.xpos[self._source_id][2] - target[2] - release_m
+            )
             return np.concatenate([site, self.ee_pose()[3:]])
 
         def retreat() -> np.ndarray:

@@ -100,12 +100,17 @@ class TakeTowelEnv(FafEnv):
         self._stand_qadr = m.joint(STAND_FREE).qposadr[0]
         self._flex_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_FLEX, TOWEL_FLEX)
         self._stand_geoms = frozenset(
-            g for g in range(m.ngeom) if self._in_subtree(m.geom_bodyid[g], self._stand_id))
+            g for g in range(m.ngeom) if self._in_subtree(m.geom_bodyid[g], self._stand_id)
+        )
         self._floor_geom = m.geom(FLOOR_GEOM).id
         self._finger_geoms = tuple(
-            frozenset(g for g in range(m.ngeom)
-                      if m.body(m.geom_bodyid[g]).name in bodies and m.geom_contype[g] > 0)
-            for bodies in (LEFT_FINGER_BODIES, RIGHT_FINGER_BODIES))
+            frozenset(
+                g
+                for g in range(m.ngeom)
+                if m.body(m.geom_bodyid[g]).name in bodies and m.geom_contype[g] > 0
+            )
+            for bodies in (LEFT_FINGER_BODIES, RIGHT_FINGER_BODIES)
+        )
         self._towel_qadr = self._flex_qpos_adr()
         self.arm = 0
 
@@ -120,7 +125,7 @@ class TakeTowelEnv(FafEnv):
         """(V,) qpos address of each towel vertex's first slide joint (x, y, z follow)."""
         m = self.model
         first, n = m.flex_vertadr[self._flex_id], m.flex_vertnum[self._flex_id]
-        bodies = m.flex_vertbodyid[first:first + n]
+        bodies = m.flex_vertbodyid[first : first + n]
         return np.array([m.jnt_qposadr[m.body_jntadr[b]] for b in bodies])
 
     def _build_scene(self, spec: mujoco.MjSpec) -> None:
@@ -139,8 +144,8 @@ class TakeTowelEnv(FafEnv):
         yaw = ARM_TO_ROBOT_YAW_RAD[self.arm] + rng.uniform(-1.0, 1.0) * STAND_YAW_NOISE_RAD
         stand_quat = yaw_quat(yaw)
         adr = self._stand_qadr
-        self.data.qpos[adr:adr + 3] = stand_pos
-        self.data.qpos[adr + 3:adr + 7] = stand_quat
+        self.data.qpos[adr : adr + 3] = stand_pos
+        self.data.qpos[adr + 3 : adr + 7] = stand_quat
         # The towel's frame follows the stand: compose the hang pose with the stand's pose.
         hang_pos, hang_quat = towel_hang_pose(self.arm, along_m)
         towel_body = self.model.body(TOWEL).id
@@ -150,11 +155,13 @@ class TakeTowelEnv(FafEnv):
         self.model.body_quat[towel_body] = quat
         self.data.qpos[self._towel_qadr[:, None] + np.arange(3)] = 0.0
         drape_towel(self.model, self.data)
-        self.set_robot_qpos({
-            "base_x": rng.uniform(-ROBOT_XY_NOISE_M, ROBOT_XY_NOISE_M),
-            "base_y": rng.uniform(-ROBOT_XY_NOISE_M, ROBOT_XY_NOISE_M),
-            "base_yaw": rng.uniform(-ROBOT_YAW_NOISE_RAD, ROBOT_YAW_NOISE_RAD),
-        })
+        self.set_robot_qpos(
+            {
+                "base_x": rng.uniform(-ROBOT_XY_NOISE_M, ROBOT_XY_NOISE_M),
+                "base_y": rng.uniform(-ROBOT_XY_NOISE_M, ROBOT_XY_NOISE_M),
+                "base_yaw": rng.uniform(-ROBOT_YAW_NOISE_RAD, ROBOT_YAW_NOISE_RAD),
+            }
+        )
 
     def instruction(self) -> str:
         return "Take the towel from the rack"
@@ -164,7 +171,7 @@ class TakeTowelEnv(FafEnv):
         """(V, 3) world positions of the towel's vertices [m]."""
         m = self.model
         first, n = m.flex_vertadr[self._flex_id], m.flex_vertnum[self._flex_id]
-        return self.data.flexvert_xpos[first:first + n].copy()
+        return self.data.flexvert_xpos[first : first + n].copy()
 
     def arm_segment(self, arm: int) -> tuple[np.ndarray, np.ndarray]:
         """World end points (root, tip) of stand arm `arm`'s axis [m]."""
@@ -197,8 +204,12 @@ class TakeTowelEnv(FafEnv):
         stand_up = self.data.xmat[self._stand_id].reshape(3, 3)[2, 2]
         stand_tilt_rad = float(np.arccos(np.clip(stand_up, -1.0, 1.0)))
         held = pinched and lowest_m > HELD_ABOVE_FLOOR_M and not on_floor
-        success = (not on_stand and clearance_m > CLEAR_OF_ARM_M and held
-                   and stand_tilt_rad < STAND_UPRIGHT_RAD)
+        success = (
+            not on_stand
+            and clearance_m > CLEAR_OF_ARM_M
+            and held
+            and stand_tilt_rad < STAND_UPRIGHT_RAD
+        )
         return {
             "success": bool(success),
             "towel_touches_stand": bool(on_stand),
@@ -266,6 +277,7 @@ class TakeTowelEnv(FafEnv):
                 pose = self._last_target_pose.copy()
                 pose[:3] += out_m * self._arm_out_dir() + [0.0, 0.0, rise_m]
                 return pose
+
             return goal
 
         segments = [
@@ -325,11 +337,12 @@ class TakeTowelEnv(FafEnv):
             # The stand tipped 30 deg sideways about its base (away from the towel).
             adr = env._stand_qadr
             tilt = np.empty(4)
-            mujoco.mju_axisAngle2Quat(tilt, np.cross([0.0, 0.0, 1.0], env._arm_out_dir()),
-                                      np.deg2rad(30.0))
+            mujoco.mju_axisAngle2Quat(
+                tilt, np.cross([0.0, 0.0, 1.0], env._arm_out_dir()), np.deg2rad(30.0)
+            )
             quat = np.empty(4)
-            mujoco.mju_mulQuat(quat, tilt, env.data.qpos[adr + 3:adr + 7].copy())
-            env.data.qpos[adr + 3:adr + 7] = quat
+            mujoco.mju_mulQuat(quat, tilt, env.data.qpos[adr + 3 : adr + 7].copy())
+            env.data.qpos[adr + 3 : adr + 7] = quat
             env.data.qpos[adr + 2] += 0.05
 
         return [

@@ -60,8 +60,12 @@ PLANT_BEARING_RAD = (np.deg2rad(12.0), np.deg2rad(22.0))
 PLANT_DISTANCE_M = (0.56, 0.64)
 CAN_HANDLE_HEIGHT_M = 0.23
 # The arm starts folded up, the hand turned to the left, so that it hides neither prop.
-START_ARM_QPOS = {"arm_lift_joint": 0.0, "arm_flex_joint": 0.0, "arm_roll_joint": 1.57,
-                  "wrist_flex_joint": -1.57}
+START_ARM_QPOS = {
+    "arm_lift_joint": 0.0,
+    "arm_flex_joint": 0.0,
+    "arm_roll_joint": 1.57,
+    "wrist_flex_joint": -1.57,
+}
 
 # Success thresholds.
 SOIL_RADIUS_M = 0.07  # a little inside the 8 cm soil disk
@@ -101,14 +105,17 @@ class WaterPlantEnv(FafEnv):
         ):
             angle = rng.uniform(*bearing)
             r = rng.uniform(*distance)
-            self.set_free_joint_pose(joint, [r * np.cos(angle), r * np.sin(angle), 0.0],
-                           yaw_quat(rng.uniform(*yaw)))
-        self.set_robot_qpos({
-            "base_x": rng.uniform(-0.03, 0.03),
-            "base_y": rng.uniform(-0.03, 0.03),
-            "base_yaw": rng.uniform(-np.deg2rad(5.0), np.deg2rad(5.0)),
-            **START_ARM_QPOS,
-        })
+            self.set_free_joint_pose(
+                joint, [r * np.cos(angle), r * np.sin(angle), 0.0], yaw_quat(rng.uniform(*yaw))
+            )
+        self.set_robot_qpos(
+            {
+                "base_x": rng.uniform(-0.03, 0.03),
+                "base_y": rng.uniform(-0.03, 0.03),
+                "base_yaw": rng.uniform(-np.deg2rad(5.0), np.deg2rad(5.0)),
+                **START_ARM_QPOS,
+            }
+        )
 
     def instruction(self) -> str:
         return "Pour water onto the plant"
@@ -134,8 +141,13 @@ class WaterPlantEnv(FafEnv):
         tilt_rad = float(np.arccos(np.clip(R_can[2, 2], -1.0, 1.0)))
         spout_down = bool(R_can[2, 0] < 0.0)  # the can's +x (spout side) points downwards
         free_of_props = not self._can_touches_non_robot()
-        pouring = (tip_offset_m < SOIL_RADIUS_M and 0.0 < tip_height_m < POUR_HEIGHT_MAX_M
-                   and tilt_rad > POUR_ANGLE_RAD and spout_down and free_of_props)
+        pouring = (
+            tip_offset_m < SOIL_RADIUS_M
+            and 0.0 < tip_height_m < POUR_HEIGHT_MAX_M
+            and tilt_rad > POUR_ANGLE_RAD
+            and spout_down
+            and free_of_props
+        )
         now = float(self.data.time)
         if not pouring:
             self._pour_start_time_s = None
@@ -265,14 +277,26 @@ class WaterPlantEnv(FafEnv):
                 env._evaluate()
 
         return [
-            StateCase("tilted over the soil for 2 s",
-                      True, lambda env: hold(env, np.deg2rad(50.0), 0.0, 2.0)),
-            StateCase("tilted over the soil for only 1 s",
-                      False, lambda env: hold(env, np.deg2rad(50.0), 0.0, 1.0)),
-            StateCase("over the soil but tilted only 25 deg for 2 s",
-                      False, lambda env: hold(env, np.deg2rad(25.0), 0.0, 2.0)),
-            StateCase("tilted 50 deg for 2 s but the spout 12 cm off the pot",
-                      False, lambda env: hold(env, np.deg2rad(50.0), 0.12, 2.0)),
+            StateCase(
+                "tilted over the soil for 2 s",
+                True,
+                lambda env: hold(env, np.deg2rad(50.0), 0.0, 2.0),
+            ),
+            StateCase(
+                "tilted over the soil for only 1 s",
+                False,
+                lambda env: hold(env, np.deg2rad(50.0), 0.0, 1.0),
+            ),
+            StateCase(
+                "over the soil but tilted only 25 deg for 2 s",
+                False,
+                lambda env: hold(env, np.deg2rad(25.0), 0.0, 2.0),
+            ),
+            StateCase(
+                "tilted 50 deg for 2 s but the spout 12 cm off the pot",
+                False,
+                lambda env: hold(env, np.deg2rad(50.0), 0.12, 2.0),
+            ),
             StateCase("dropped onto the plant", False, resting_on_plant),
         ]
 

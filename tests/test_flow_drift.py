@@ -163,7 +163,10 @@ def test_drift_script_kicks_two_runs_on_the_same_kicks(tmp_path, monkeypatch):
         tmp_path / "train", image_px=32, demos_per_task=4, tasks=("BinPicking", "StackCup")
     )
     test = write_synthetic_dataset(
-        tmp_path / "test", image_px=32, demos_per_task=2, tasks=("BinPicking", "StackCup"),
+        tmp_path / "test",
+        image_px=32,
+        demos_per_task=2,
+        tasks=("BinPicking", "StackCup"),
         seed_start=100,
     )
     common = ["--data", str(train), "--preset", "tiny", "--steps", "2", "--no-progress"]

@@ -21,8 +21,11 @@ RECEPTACLES = [(n, s) for n, p in PROPS.items() for s in p.receptacle_sites]
 COLLISION_GROUP = 3
 
 # Joint positions that open a receptacle so that its interior is reachable from above.
-OPEN_QPOS = {"cardboard_box_lid_hinge": 2.2, "tabletop_drawer_slide": 0.2,
-             "shelf_storage_bin_slide": 0.28}
+OPEN_QPOS = {
+    "cardboard_box_lid_hinge": 2.2,
+    "tabletop_drawer_slide": 0.2,
+    "shelf_storage_bin_slide": 0.28,
+}
 
 
 def floor_spec() -> mujoco.MjSpec:
@@ -140,8 +143,12 @@ def test_articulation_stays_where_it_is_left(name: str) -> None:
     model = spec.compile()
     data = mujoco.MjData(model)
     adr = qadr(model, PROPS[name].joints[0])
-    q0 = 0.5 * model.jnt_range[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT,
-                                                 PROPS[name].joints[0])][1]
+    q0 = (
+        0.5
+        * model.jnt_range[
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, PROPS[name].joints[0])
+        ][1]
+    )
     data.qpos[adr] = q0
     mujoco.mj_step(model, data, nstep=500)
     assert data.qpos[adr] == pytest.approx(q0, abs=0.02)
@@ -228,8 +235,9 @@ def test_chair_fits_under_table_and_slides() -> None:
     data = mujoco.MjData(model)
     table_body, chair = body_id(model, "table"), body_id(model, "chair")
     mujoco.mj_step(model, data, nstep=200)
-    pairs = {(model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2])
-             for c in data.contact[:data.ncon]}
+    pairs = {
+        (model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]) for c in data.contact[: data.ncon]
+    }
     assert (table_body, chair) not in pairs and (chair, table_body) not in pairs
     seat = data.site_xpos[site_id(model, "chair_seat")]
     assert seat[0] + 0.2 > -0.6, "the seat's front is under the table top"
@@ -246,8 +254,15 @@ def test_chair_slides_when_pushed_at_the_backrest() -> None:
     x0 = data.xpos[chair, 0]
     for _ in range(250):
         data.qfrc_applied[:] = 0
-        mujoco.mj_applyFT(model, data, np.array([20.0, 0, 0]), np.zeros(3),
-                          data.site_xpos[push], chair, data.qfrc_applied)
+        mujoco.mj_applyFT(
+            model,
+            data,
+            np.array([20.0, 0, 0]),
+            np.zeros(3),
+            data.site_xpos[push],
+            chair,
+            data.qfrc_applied,
+        )
         mujoco.mj_step(model, data)
     assert data.xpos[chair, 0] > x0 + 0.05
     assert data.xmat[chair].reshape(3, 3)[2, 2] > 0.99, "the chair tipped over"

@@ -176,8 +176,7 @@ def kick_report(
         # per sample, in demo order, for paired comparisons of runs on the same kicks
         "ade_per_sample": [float(v) for v in clean_ade],
         "ade_increase_per_sample": {
-            str(d): (np.asarray(kicked_ade[d]) - np.asarray(clean_ade)).tolist()
-            for d in kicks_px
+            str(d): (np.asarray(kicked_ade[d]) - np.asarray(clean_ade)).tolist() for d in kicks_px
         },
     }
 
@@ -205,6 +204,7 @@ def format_kick_report(name: str, split: str, report: dict) -> str:
 
 def format_report(name: str, split: str, report: dict) -> str:
     """A few aligned lines of one report, for the terminal."""
+
     def row(label, values):
         return f"  {label:<14}" + "".join(f"{v:8.2f}" for v in values)
 

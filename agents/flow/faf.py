@@ -85,9 +85,7 @@ class FlowAsFlow(FlowModel):
         return F.mse_loss(pred, target)
 
     @torch.no_grad()
-    def generate(
-        self, batch: dict, use_cache: bool = True, ctx=None, generator=None, offsets=None
-    ):
+    def generate(self, batch: dict, use_cache: bool = True, ctx=None, generator=None, offsets=None):
         """Eq. 6 from X_0 = query: `(B, H, N, 2)`. `use_cache=False` re-runs the prefix.
 
         `offsets (B, H, N, 2)`, if given, are added to each step X_h (h ≥ 1) as soon as it is

@@ -125,9 +125,12 @@ def make_demo(task_index: int, seed: int, image_px: int = 64, policy_obs: bool =
     centres = corners + size / 2
     extra = policy_observations(centres, frames, image_px) if policy_obs else {}
     return extra | {
-        "actions": extra.get("actions", np.concatenate(
-            [np.diff(centres, axis=0), np.zeros((num_samples, 6))], axis=1
-        ).astype(np.float32)),
+        "actions": extra.get(
+            "actions",
+            np.concatenate([np.diff(centres, axis=0), np.zeros((num_samples, 6))], axis=1).astype(
+                np.float32
+            ),
+        ),
         "states": centres.astype(np.float64),
         "head_fixed_rgb": frames,
         "ee_mask": ee_mask,

@@ -288,8 +288,7 @@ def require_checkpoint(run, option: str = "--runs") -> None:
         ) from None
     if not isinstance(state, dict) or "ema" not in state:
         raise UserError(
-            f"{option} {run}: its checkpoint.pt holds no trained model (no 'ema' weights); "
-            f"{again}"
+            f"{option} {run}: its checkpoint.pt holds no trained model (no 'ema' weights); {again}"
         )
 
 

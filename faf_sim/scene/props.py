@@ -51,49 +51,116 @@ def _spec(name: str, movable: bool, description: str, mass_kg: float, **kw) -> P
 PROPS: dict[str, PropSpec] = {
     s.name: s
     for s in (
-        _spec("table", False, "dining table, 1.2 x 0.8 m top at 0.75 m, 4 legs", 20.0,
-              sites=("table_surface", "table_under")),
-        _spec("chair", True, "dining chair, seat 0.42 m square at 0.45 m, curved backrest at -x",
-              5.0, sites=("chair_seat", "chair_push")),
-        _spec("shelf", False, "0.9 m shelf with a sliding open storage bin in its bottom slot",
-              15.03, joints=("shelf_storage_bin_slide",),
-              sites=("shelf_storage_bin_interior", "shelf_storage_bin_front", "shelf_slot"),
-              receptacle_sites=("shelf_storage_bin_interior",)),
-        _spec("tabletop_drawer", False,
-              "0.35 x 0.3 x 0.2 m chest, top drawer on a slide with a small front handle", 2.37,
-              joints=("tabletop_drawer_slide",),
-              sites=("tabletop_drawer_handle_site", "tabletop_drawer_interior"),
-              receptacle_sites=("tabletop_drawer_interior",)),
-        _spec("cardboard_box", False, "0.3 x 0.25 x 0.2 m open cardboard box with hinged lid",
-              0.37, joints=("cardboard_box_lid_hinge",),
-              sites=("cardboard_box_interior", "cardboard_box_lid_edge"),
-              receptacle_sites=("cardboard_box_interior",)),
-        _spec("laptop", False, "laptop 0.33 x 0.23 m, screen on a friction hinge at +x", 1.5,
-              joints=("laptop_hinge",), sites=("laptop_screen_edge",)),
-        _spec("bin", False, "open plastic tub 0.36 x 0.28 x 0.22 m", 0.74,
-              sites=("bin_interior",), receptacle_sites=("bin_interior",)),
+        _spec(
+            "table",
+            False,
+            "dining table, 1.2 x 0.8 m top at 0.75 m, 4 legs",
+            20.0,
+            sites=("table_surface", "table_under"),
+        ),
+        _spec(
+            "chair",
+            True,
+            "dining chair, seat 0.42 m square at 0.45 m, curved backrest at -x",
+            5.0,
+            sites=("chair_seat", "chair_push"),
+        ),
+        _spec(
+            "shelf",
+            False,
+            "0.9 m shelf with a sliding open storage bin in its bottom slot",
+            15.03,
+            joints=("shelf_storage_bin_slide",),
+            sites=("shelf_storage_bin_interior", "shelf_storage_bin_front", "shelf_slot"),
+            receptacle_sites=("shelf_storage_bin_interior",),
+        ),
+        _spec(
+            "tabletop_drawer",
+            False,
+            "0.35 x 0.3 x 0.2 m chest, top drawer on a slide with a small front handle",
+            2.37,
+            joints=("tabletop_drawer_slide",),
+            sites=("tabletop_drawer_handle_site", "tabletop_drawer_interior"),
+            receptacle_sites=("tabletop_drawer_interior",),
+        ),
+        _spec(
+            "cardboard_box",
+            False,
+            "0.3 x 0.25 x 0.2 m open cardboard box with hinged lid",
+            0.37,
+            joints=("cardboard_box_lid_hinge",),
+            sites=("cardboard_box_interior", "cardboard_box_lid_edge"),
+            receptacle_sites=("cardboard_box_interior",),
+        ),
+        _spec(
+            "laptop",
+            False,
+            "laptop 0.33 x 0.23 m, screen on a friction hinge at +x",
+            1.5,
+            joints=("laptop_hinge",),
+            sites=("laptop_screen_edge",),
+        ),
+        _spec(
+            "bin",
+            False,
+            "open plastic tub 0.36 x 0.28 x 0.22 m",
+            0.74,
+            sites=("bin_interior",),
+            receptacle_sites=("bin_interior",),
+        ),
         _spec("plate", True, "shallow dish 0.25 m across", 0.36, sites=("plate_surface",)),
         _spec("apple", True, "apple, 8 cm", 0.18),
         _spec("orange", True, "orange, 7.4 cm", 0.15),
         _spec("lemon", True, "lemon, 7.4 x 5.4 cm", 0.10),
         _spec("banana", True, "banana, 19 cm curved arc, 3.4 cm thick", 0.12),
-        _spec("watering_can", True, "watering can, handle on top, spout towards +x", 0.39,
-              sites=("watering_can_spout_tip", "watering_can_grasp")),
-        _spec("potted_plant", True, "potted plant, pot 17 cm, soil top at 0.156 m", 1.2,
-              sites=("potted_plant_soil",)),
-        _spec("mug_stand", True, "towel / mug stand, 0.44 m post with two arms", 1.07,
-              sites=("mug_stand_arm0_mid", "mug_stand_arm1_mid")),
-        _spec("towel", False, "deformable hand towel 0.3 x 0.2 m (flex, 13 x 3 vertices)", 0.06,
-              deformable=True),
+        _spec(
+            "watering_can",
+            True,
+            "watering can, handle on top, spout towards +x",
+            0.39,
+            sites=("watering_can_spout_tip", "watering_can_grasp"),
+        ),
+        _spec(
+            "potted_plant",
+            True,
+            "potted plant, pot 17 cm, soil top at 0.156 m",
+            1.2,
+            sites=("potted_plant_soil",),
+        ),
+        _spec(
+            "mug_stand",
+            True,
+            "towel / mug stand, 0.44 m post with two arms",
+            1.07,
+            sites=("mug_stand_arm0_mid", "mug_stand_arm1_mid"),
+        ),
+        _spec(
+            "towel",
+            False,
+            "deformable hand towel 0.3 x 0.2 m (flex, 13 x 3 vertices)",
+            0.06,
+            deformable=True,
+        ),
         _spec("block", True, "toy block, 4.5 cm cube", 0.06, sites=("block_top",)),
-        _spec("cup", True, "nestable plastic cup, 8 cm tall, 7 cm top", 0.027,
-              sites=("cup_interior", "cup_rim"), receptacle_sites=("cup_interior",)),
+        _spec(
+            "cup",
+            True,
+            "nestable plastic cup, 8 cm tall, 7 cm top",
+            0.027,
+            sites=("cup_interior", "cup_rim"),
+            receptacle_sites=("cup_interior",),
+        ),
         _spec("can", True, "soda can 6.6 x 12.2 cm", 0.25),
         _spec("snack_box", True, "snack box 5 x 11 x 16 cm", 0.15),
         _spec("bottle", True, "water bottle 6.6 x 21 cm", 0.285),
         _spec("sponge", True, "kitchen sponge 10 x 6.5 x 3 cm", 0.02),
-        _spec("stool", False, "low side table, 0.4 x 0.4 m top at 0.4 m, 4 legs", 5.0,
-              sites=("stool_surface",)),
+        _spec(
+            "stool",
+            False,
+            "low side table, 0.4 x 0.4 m top at 0.4 m, 4 legs",
+            5.0,
+            sites=("stool_surface",),
+        ),
     )
 }
 
@@ -197,10 +264,9 @@ def attach_prop(
 
 def _strip_tag(spec: mujoco.MjSpec, tag: str, prefix: str) -> None:
     def rename(s: str) -> str:
-        return prefix + s[len(tag):] if s.startswith(tag) else s
+        return prefix + s[len(tag) :] if s.startswith(tag) else s
 
-    for kind in ("bodies", "geoms", "joints", "sites", "cameras", "lights", "flexes",
-                 "equalities"):
+    for kind in ("bodies", "geoms", "joints", "sites", "cameras", "lights", "flexes", "equalities"):
         for element in getattr(spec, kind):
             element.name = rename(element.name)
     for flex in spec.flexes:
@@ -228,15 +294,24 @@ def towel_hang_pose(arm: int = 0, along_m: float = 0.13) -> tuple[np.ndarray, np
         raise ValueError(f"arm must be 0 or 1, got {arm}")
     side, z_root = _MUG_STAND_ARMS[arm]
     lift = MUG_STAND_ARM_LIFT_RAD
-    pos = np.array([0.0, side * along_m * np.cos(lift),
-                    z_root + along_m * np.sin(lift) + MUG_STAND_ARM_RADIUS_M])
+    pos = np.array(
+        [
+            0.0,
+            side * along_m * np.cos(lift),
+            z_root + along_m * np.sin(lift) + MUG_STAND_ARM_RADIUS_M,
+        ]
+    )
     ang = side * lift
     quat = np.array([np.cos(ang / 2), np.sin(ang / 2), 0.0, 0.0])
     return pos, quat
 
 
-def drape_towel(model: mujoco.MjModel, data: mujoco.MjData, prefix: str = "",
-                bar_radius_m: float = MUG_STAND_ARM_RADIUS_M) -> None:
+def drape_towel(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    prefix: str = "",
+    bar_radius_m: float = MUG_STAND_ARM_RADIUS_M,
+) -> None:
     """Fold the flat towel over a bar along its local y axis, in place (sets `data.qpos`).
 
     The bar axis is assumed at z = -bar_radius_m in the towel frame (what `towel_hang_pose`
