@@ -232,6 +232,9 @@ MISTAKES = [
     # train --precision
     ("train-policy --data {data} --out {new} --precision fp16", "argument --precision: invalid"),
     ("train-flow --data {data} --out {new} --precision fp16", "argument --precision: invalid"),
+    # train --divergence-factor
+    ("train-policy --data {data} --out {new} --divergence-factor 1", "0 (off) or a number above 1"),
+    ("train-flow --data {data} --out {new} --divergence-factor x", "expected a number, got 'x'"),
     # train-policy
     ("train-policy --data {new}/d --out {new}", "--data {new}/d: no such directory"),
     ("train-policy --data {file} --out {new}", "is a file, not a directory"),

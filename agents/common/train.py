@@ -28,6 +28,7 @@ from torch.utils.data import DataLoader, DistributedSampler
 from tqdm import tqdm
 
 from .checkpoint import (
+    CHECKPOINT_NAME,
     CONFIG_NAME,
     LOSS_LOG_NAME,
     load_checkpoint,
@@ -35,6 +36,7 @@ from .checkpoint import (
     save_snapshot,
 )
 from .data_record import TRAIN_DATA_NAME, check_same_data, write_record
+from .divergence import DEFAULT_FACTOR, DivergenceGuard, TrainingDiverged
 from .train_config import build_dataclass
 
 LOG_FIELDS = ("step", "loss", "lr", "samples_per_s", "elapsed_s")
@@ -89,6 +91,15 @@ def _distributed() -> tuple[int, int, int]:
     return rank, world, local_rank
 
 
+def _any_rank(flag: bool, world: int, device) -> bool:
+    """Whether `flag` holds on any rank (every rank gets the same answer)."""
+    if world == 1:
+        return flag
+    t = torch.tensor([float(flag)], device=device)
+    dist.all_reduce(t, op=dist.ReduceOp.MAX)
+    return bool(t.item())
+
+
 def _read_log(path: Path, upto_step: int) -> list[dict]:
     if not path.exists():
         return []
@@ -108,6 +119,7 @@ def train(
     stop_after: int | None = None,
     progress: bool = True,
     snapshot_steps=(),
+    divergence_factor: float = DEFAULT_FACTOR,
 ) -> dict:
     """Train (or resume) the run in `out_dir`; returns `{"step", "steps", "loss", "steps_run"}`
     at the end (`steps`: the run's schedule, more than `step` after a `stop_after`;
@@ -124,6 +136,9 @@ def train(
     `snapshot_steps`: steps (1..steps−1) at which the run is also kept as it is then, in
     `out_dir/snapshots/` (`checkpoint.save_snapshot`); they change neither the training nor
     the run's own loss log and checkpoints.
+    `divergence_factor`: TrainingDiverged is raised, before the step's checkpoint is saved,
+    once the logged loss smoothed over 200 steps is this many times its lowest (a resume
+    judges the run's whole log; agents/common/divergence.py); 0 never stops.
     """
     rank, world, local_rank = _distributed()
     if device is None:
@@ -187,11 +202,23 @@ def train(
 
     log_path = out / LOSS_LOG_NAME
     log_rows = _read_log(log_path, step)
+    guard = DivergenceGuard(divergence_factor)
+    diverged = None
+    for row in log_rows:  # a resume judges the run's whole log, not only its own steps
+        diverged = guard.update(int(row["step"]), float(row["loss"])) or diverged
+    end = tc.steps if stop_after is None else min(tc.steps, stop_after)
+    if diverged is not None and step < end:
+        raise TrainingDiverged(
+            f"{out}: its loss log says {diverged}; its checkpoint holds step {step}. "
+            "--divergence-factor 0 trains on regardless"
+        )
     if rank == 0:
         with log_path.open("w", newline="") as f:
             writer = csv.DictWriter(f, LOG_FIELDS)
             writer.writeheader()
             writer.writerows(log_rows)
+
+    checkpointed = {"step": step}  # the step RUN/checkpoint.pt holds (0: none yet)
 
     def checkpoint(main: bool, snapshot: bool = False, snapshot_row: dict | None = None):
         """Save the run's checkpoint (`main`) and/or a snapshot of it at this step. A snapshot
@@ -219,8 +246,9 @@ def train(
                 if snapshot_row is not None:
                     with (snap / LOSS_LOG_NAME).open("a", newline="") as f:
                         csv.DictWriter(f, LOG_FIELDS).writerow(snapshot_row)
+        if main:
+            checkpointed["step"] = step
 
-    end = tc.steps if stop_after is None else min(tc.steps, stop_after)
     first_step = step
     bar = tqdm(total=tc.steps, initial=step, disable=not progress or rank != 0, desc="train")
     window, t_window, t0 = [], time.perf_counter(), time.perf_counter()
@@ -272,6 +300,20 @@ def train(
                     with log_path.open("a", newline="") as f:
                         csv.DictWriter(f, LOG_FIELDS).writerow(row)
                 window, t_window = [], now
+                diverged = guard.update(step, row["loss"]) or diverged
+                if _any_rank(diverged is not None, world, device):
+                    bar.close()
+                    raise TrainingDiverged(
+                        f"{out}: {diverged or 'the training loss diverged on another rank'}. "
+                        f"Stopped before saving step {step}: "
+                        + (
+                            f"{out / CHECKPOINT_NAME} holds step {checkpointed['step']}"
+                            if checkpointed["step"]
+                            else "no checkpoint had been saved"
+                        )
+                        + (f", {out / 'snapshots'} the earlier snapshots" if snapshots else "")
+                        + "; --divergence-factor 0 trains on regardless"
+                    )
             ckpt_now = step % tc.ckpt_every == 0 or step == end
             if ckpt_now or snap_now:
                 checkpoint(

@@ -12,6 +12,7 @@ from faf_sim.eval.provenance import check_one_mujoco
 
 from ..common.augment import shift_seed
 from ..common.data_record import with_versions
+from ..common.divergence import DEFAULT_FACTOR
 from ..common.train import train
 from .augment import random_shift
 from .config import FlowGenConfig
@@ -56,11 +57,13 @@ def train_flow(
     progress: bool = True,
     snapshot_steps=(),
     data: tuple[FlowDemos, dict] | None = None,
+    divergence_factor: float = DEFAULT_FACTOR,
 ) -> dict:
     """Train (or resume) the flow run in `out_dir` on the training split of `data_dir`;
     returns `{"step", "loss"}` at the end (see agents/common/train.train). Task files of
     different MuJoCo versions are refused (faf_sim.eval.provenance.check_one_mujoco).
-    `data`: `training_data(cfg, data_dir)` if the caller has it already (else loaded here)."""
+    `data`: `training_data(cfg, data_dir)` if the caller has it already (else loaded here).
+    `divergence_factor`: when a diverged loss stops the run (agents/common/divergence.py)."""
     demos, record = data if data is not None else training_data(cfg, data_dir)
     return train(
         cfg,
@@ -74,4 +77,5 @@ def train_flow(
         stop_after=stop_after,
         progress=progress,
         snapshot_steps=snapshot_steps,
+        divergence_factor=divergence_factor,
     )

@@ -12,6 +12,7 @@ from faf_sim.data.writer import file_mujoco_versions
 from faf_sim.eval.provenance import check_one_mujoco
 
 from ..common.data_record import with_versions
+from ..common.divergence import DEFAULT_FACTOR
 from ..common.train import train
 from ..flow.dataset import task_files
 from .augment import make_augment
@@ -80,6 +81,7 @@ def train_policy(
     split: str | None = None,
     prepared: tuple | None = None,
     extra_dirs=(),
+    divergence_factor: float = DEFAULT_FACTOR,
 ) -> dict:
     """Train (or resume) the policy run in `out_dir` on the demos of `data_dir` (`split`: a
     `mask/` split, None = every demo); returns `{"step", "loss"}` (agents/common/train.train).
@@ -98,4 +100,5 @@ def train_policy(
         stop_after=stop_after,
         progress=progress,
         snapshot_steps=snapshot_steps,
+        divergence_factor=divergence_factor,
     )

@@ -20,6 +20,7 @@ from faf_sim.commands.errors import (
 from faf_sim.commands.training_args import (
     add_training_arguments,
     check_step_options,
+    stopped_by_divergence,
     summary_line,
     train_overrides,
 )
@@ -187,6 +188,7 @@ def _differences(saved: dict, new: dict, prefix: str = "") -> list[str]:
 def run(args: argparse.Namespace) -> int:
     import torch
 
+    from faf_sim.agents.common.divergence import TrainingDiverged
     from faf_sim.agents.flow.synthetic_data import resolve_data_dir
     from faf_sim.agents.flow.training import train_flow, training_data
 
@@ -203,15 +205,19 @@ def run(args: argparse.Namespace) -> int:
     check_resumes_same_data(Path(args.out), data[1])
     if args.threads:
         torch.set_num_threads(args.threads)
-    summary = train_flow(
-        cfg,
-        data_dir,
-        args.out,
-        device=args.device,
-        progress=not args.no_progress,
-        snapshot_steps=args.snapshot_steps,
-        stop_after=args.stop_after,
-        data=data,
-    )
+    try:
+        summary = train_flow(
+            cfg,
+            data_dir,
+            args.out,
+            device=args.device,
+            progress=not args.no_progress,
+            snapshot_steps=args.snapshot_steps,
+            stop_after=args.stop_after,
+            divergence_factor=args.divergence_factor,
+            data=data,
+        )
+    except TrainingDiverged as err:
+        return stopped_by_divergence("train-flow", err)
     print(summary_line(args.method, summary))
     return 0

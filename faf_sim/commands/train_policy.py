@@ -15,6 +15,7 @@ from faf_sim.commands.errors import (
 from faf_sim.commands.training_args import (
     add_training_arguments,
     check_step_options,
+    stopped_by_divergence,
     summary_line,
     train_overrides,
 )
@@ -186,6 +187,7 @@ def check_inputs(args: argparse.Namespace, cfg) -> None:
 def run(args: argparse.Namespace) -> int:
     import torch
 
+    from faf_sim.agents.common.divergence import TrainingDiverged
     from faf_sim.agents.policy.config import from_dict
     from faf_sim.agents.policy.dataset import DataError
     from faf_sim.agents.policy.training import prepare, train_policy
@@ -204,17 +206,21 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--data {args.data}: {err}") from None
     check_out_dir(Path(args.out), prepared[0], from_dict, kind="policy")
     check_resumes_same_data(Path(args.out), prepared[2])
-    summary = train_policy(
-        prepared[0],
-        args.data,
-        args.out,
-        device=args.device,
-        progress=not args.no_progress,
-        snapshot_steps=args.snapshot_steps,
-        stop_after=args.stop_after,
-        split=args.split,
-        prepared=prepared,
-        extra_dirs=args.extra_data,
-    )
+    try:
+        summary = train_policy(
+            prepared[0],
+            args.data,
+            args.out,
+            device=args.device,
+            progress=not args.no_progress,
+            snapshot_steps=args.snapshot_steps,
+            stop_after=args.stop_after,
+            divergence_factor=args.divergence_factor,
+            split=args.split,
+            prepared=prepared,
+            extra_dirs=args.extra_data,
+        )
+    except TrainingDiverged as err:
+        return stopped_by_divergence("train-policy", err)
     print(summary_line(f"the {args.cond}-conditioned policy", summary))
     return 0

@@ -5,7 +5,9 @@ agents/common/train.py, runs both)."""
 from __future__ import annotations
 
 import argparse
+import sys
 
+from faf_sim.agents.common.divergence import DEFAULT_FACTOR, DEFAULT_WINDOW
 from faf_sim.commands.errors import (
     UserError,
     existing_file,
@@ -23,8 +25,8 @@ TRAIN_OVERRIDES = (
 
 def add_training_arguments(p: argparse.ArgumentParser, snapshot_help: str) -> None:
     """--steps, --batch-size, --lr, --warmup-steps, --shift-px, --seed, --num-workers,
-    --precision, --resnet-weights, --device, --threads, --snapshot-steps, --stop-after and
-    --no-progress."""
+    --precision, --resnet-weights, --device, --threads, --snapshot-steps, --stop-after,
+    --divergence-factor and --no-progress."""
     p.add_argument("--steps", type=positive_int, default=None, help="override the preset's steps")
     p.add_argument(
         "--batch-size", type=positive_int, default=None, help="override the global batch"
@@ -73,7 +75,33 @@ def add_training_arguments(p: argparse.ArgumentParser, snapshot_help: str) -> No
         "schedule stays that of --steps, and a rerun without it (or with a later STEP) goes on "
         "where it stopped, as the uninterrupted run would",
     )
+    p.add_argument(
+        "--divergence-factor",
+        type=divergence_factor,
+        default=DEFAULT_FACTOR,
+        metavar="F",
+        help="stop the run, its checkpoint kept from before, once the logged loss smoothed over "
+        f"{DEFAULT_WINDOW} steps is F times its lowest (default {DEFAULT_FACTOR:g}; committed "
+        "healthy runs stay below 1.07); 0: never",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def divergence_factor(text: str) -> float:
+    """argparse type of --divergence-factor: 0 (off) or a number above 1."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (value == 0 or value > 1):
+        raise argparse.ArgumentTypeError(f"expected 0 (off) or a number above 1, got {text}")
+    return value
+
+
+def stopped_by_divergence(command: str, err: Exception) -> int:
+    """Print why a training run stopped (TrainingDiverged) and return the exit status, 1."""
+    print(f"faf-sim {command}: stopped: {err}", file=sys.stderr)
+    return 1
 
 
 def train_overrides(args: argparse.Namespace) -> dict:
