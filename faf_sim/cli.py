@@ -34,6 +34,7 @@ COMMAND_MODULES = (
     "train_policy",
     "bench_policy",
     "bench_train",
+    "show_loss",
 )
 
 

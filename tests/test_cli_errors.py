@@ -235,6 +235,11 @@ MISTAKES = [
     # train --divergence-factor
     ("train-policy --data {data} --out {new} --divergence-factor 1", "0 (off) or a number above 1"),
     ("train-flow --data {data} --out {new} --divergence-factor x", "expected a number, got 'x'"),
+    # show-loss
+    ("show-loss --runs {new}/r --out {new}/l.png", "--runs {new}/r: no such run directory"),
+    ("show-loss --runs {empty} --out {new}/l.png", "has no loss.csv"),
+    ("show-loss --runs {file} --out {new}/l.png", "no step and loss columns"),
+    ("show-loss --runs , --out {new}/l.png", "names no run"),
     # train-policy
     ("train-policy --data {new}/d --out {new}", "--data {new}/d: no such directory"),
     ("train-policy --data {file} --out {new}", "is a file, not a directory"),
