@@ -85,10 +85,10 @@ class RisingLoss(torch.nn.Module):
 RECORD = {"data_dir": "toy", "samples": 8, "sha256": "0" * 64, "tasks": {}, "data_mujoco": "4.0.1"}
 
 
-def toy_train(out, factor, flat=250, stop_after=None):
+def toy_train(out, factor, flat=250, stop_after=None, cfg=None):
     dataset = [{"x": torch.zeros(1)} for _ in range(8)]
     return train(
-        ToyConfig(),
+        cfg or ToyConfig(),
         dataset,
         lambda: RisingLoss(flat),
         out,
@@ -149,3 +149,17 @@ def test_cli_reports_a_diverged_run_and_exits_1(tmp_path, monkeypatch, capsys):
     assert "faf-sim train-flow: stopped: runs/x: the training loss diverged" in (
         capsys.readouterr().err
     )
+
+
+def test_a_resume_may_change_the_precision_and_nothing_else(tmp_path):
+    out = tmp_path / "run"
+    bf16 = ToyConfig(train=dataclasses.replace(ToyConfig().train, precision="bf16"))
+    toy_train(out, 0, flat=10_000, stop_after=100, cfg=bf16)
+    with pytest.raises(ValueError, match="another config"):
+        toy_train(out, 0, flat=10_000, cfg=ToyConfig(train=dataclasses.replace(bf16.train, lr=1)))
+    assert toy_train(out, 2.0, flat=10_000, cfg=ToyConfig())["step"] == 400  # fp32 from 100
+    with (out / LOSS_LOG_NAME).open() as f:
+        precision = {int(r["step"]): r["precision"] for r in csv.DictReader(f)}
+    assert {precision[s] for s in range(10, 101, 10)} == {"bf16"}
+    assert {precision[s] for s in range(110, 401, 10)} == {"fp32"}
+    assert json.loads((out / "config.json").read_text())["train"]["precision"] == "fp32"

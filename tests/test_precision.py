@@ -88,9 +88,11 @@ def test_bf16_changes_the_arithmetic_keeps_float32_weights_and_resumes_exactly(d
     resumed = torch.load(tmp_path / "resumed" / CHECKPOINT_NAME, weights_only=False)["model"]
     for key, value in runs["bf16"]["model"].items():
         torch.testing.assert_close(resumed[key], value, rtol=0, atol=0)
-    # a resume with the other precision is another config
+    # a resume may change the arithmetic (test_divergence.py), nothing else
+    lr = _policy_cfg("fp32")
+    lr = replace(lr, train=replace(lr.train, lr=1.0))
     with pytest.raises(ValueError, match="another config"):
-        train_policy(_policy_cfg("fp32"), data, tmp_path / "bf16", progress=False)
+        train_policy(lr, data, tmp_path / "bf16", progress=False)
 
 
 def test_a_bf16_policy_run_predicts_float32_chunks(data, tmp_path):
@@ -129,6 +131,25 @@ def test_train_policy_precision_option_reaches_the_run(data, tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(args + ["--precision", "fp16"])
     assert "invalid choice: 'fp16'" in capsys.readouterr().err
+
+
+def test_a_cli_resume_keeps_the_runs_precision_unless_given(data, tmp_path, capsys):
+    out = tmp_path / "cli"
+    args = ["train-policy", "--cond", "goal", "--data", str(data), "--preset", "tiny"]
+    args += ["--out", str(out), "--steps", "4", "--batch-size", "4", "--no-progress"]
+    args += ["--image-size", "32"]
+    assert main(args + ["--stop-after", "2", "--precision", "bf16"]) == 0
+    capsys.readouterr()
+    assert main(args) == 2  # without --precision the preset's fp32 is another config
+    assert "train.precision 'fp32' (the run's: 'bf16')" in capsys.readouterr().err
+    assert main(args + ["--precision", "fp32"]) == 0  # given: the run goes on in fp32
+    assert load_config(out / "config.json").train.precision == "fp32"
+    assert torch.load(out / CHECKPOINT_NAME, weights_only=False)["step"] == 4
+    log = (out / "loss.csv").read_text().splitlines()
+    assert log[0].endswith(",precision") and [r.split(",")[-1] for r in log[1:]] == [
+        "bf16",
+        "fp32",
+    ]
 
 
 def test_bench_train_prints_both_precisions_step_times(capsys):

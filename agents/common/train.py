@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import csv
+import dataclasses
 import json
 import math
 import os
@@ -39,7 +40,9 @@ from .data_record import TRAIN_DATA_NAME, check_same_data, write_record
 from .divergence import DEFAULT_FACTOR, DivergenceGuard, TrainingDiverged
 from .train_config import build_dataclass
 
-LOG_FIELDS = ("step", "loss", "lr", "samples_per_s", "elapsed_s")
+# precision: the arithmetic of the row's steps (a resume may change it); logs from before it
+# have no such column
+LOG_FIELDS = ("step", "loss", "lr", "samples_per_s", "elapsed_s", "precision")
 
 
 def lr_factor(step: int, warmup: int, total: int) -> float:
@@ -91,6 +94,15 @@ def _distributed() -> tuple[int, int, int]:
     return rank, world, local_rank
 
 
+def same_run(saved, cfg) -> bool:
+    """Whether a checkpoint of config `saved` may go on training as `cfg`: the same config
+    but perhaps for `train.precision`. The arithmetic may change on resume, so that a run
+    whose bfloat16 training diverged goes on in float32 from its last good checkpoint
+    (results/closed_loop/long_bf16/); what it trains stays the same run."""
+    train = dataclasses.replace(saved.train, precision=cfg.train.precision)
+    return dataclasses.replace(saved, train=train) == cfg
+
+
 def _any_rank(flag: bool, world: int, device) -> bool:
     """Whether `flag` holds on any rank (every rank gets the same answer)."""
     if world == 1:
@@ -126,7 +138,8 @@ def train(
     `steps_run`: the steps this call trained; `loss` NaN when it trained none).
 
     cfg: the run's config, a frozen dataclass with `train` (a TrainConfig), `to_dict()` and
-        `to_json(path)`; a resume with another config is refused.
+        `to_json(path)`; a resume with another config is refused, but for `train.precision`
+        (`same_run`): the loss log's precision column says which arithmetic trained each row.
     dataset: the training samples (dicts of tensors); `collate` stacks them into a batch.
     build_model: makes the model (called once the seed is set, so the init is seeded).
     record: the training-data record (agents/common/data_record.py); a resume with other data
@@ -157,7 +170,7 @@ def train(
     resumed = load_checkpoint(out)
     if resumed is not None:
         saved = build_dataclass(type(cfg), resumed["config"])
-        if saved != cfg:
+        if not same_run(saved, cfg):
             raise ValueError(f"{out} holds a run with another config; use a new --out directory")
     if rank == 0:
         out.mkdir(parents=True, exist_ok=True)
@@ -294,6 +307,7 @@ def train(
                     "lr": sched.get_last_lr()[0],
                     "samples_per_s": len(window) * tc.batch_size / max(now - t_window, 1e-9),
                     "elapsed_s": now - t0,
+                    "precision": tc.precision,
                 }
             if log_now:
                 if rank == 0:
@@ -312,7 +326,8 @@ def train(
                             else "no checkpoint had been saved"
                         )
                         + (f", {out / 'snapshots'} the earlier snapshots" if snapshots else "")
-                        + "; --divergence-factor 0 trains on regardless"
+                        + "; resume it with --precision fp32 after a bf16 run, or "
+                        "--divergence-factor 0 trains on regardless"
                     )
             ckpt_now = step % tc.ckpt_every == 0 or step == end
             if ckpt_now or snap_now:

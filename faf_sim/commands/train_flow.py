@@ -112,12 +112,16 @@ def check_inputs(args: argparse.Namespace, cfg, data_dir: Path) -> None:
             f"--data {data_dir}: every task there ({', '.join(f.stem for f in files)}) is held "
             "out (--zero-shot-tasks), so none is left to train on"
         )
-    check_out_dir(Path(args.out), cfg)
+    check_out_dir(Path(args.out), cfg, precision_given=args.precision is not None)
 
 
-def check_out_dir(out: Path, cfg, from_dict=None, kind: str = "flow") -> None:
+def check_out_dir(
+    out: Path, cfg, from_dict=None, kind: str = "flow", precision_given: bool = False
+) -> None:
     """UserError unless `out` is new, empty, or a run of `cfg` (which training resumes);
-    `from_dict` reads a saved config of the run's `kind` (default: a flow run's)."""
+    `from_dict` reads a saved config of the run's `kind` (default: a flow run's).
+    `precision_given`: --precision was passed, so the run may go on in another arithmetic
+    (agents/common/train.same_run); without it a resume keeps the run's own."""
     if from_dict is None:
         from faf_sim.agents.flow.config import from_dict
 
@@ -135,6 +139,8 @@ def check_out_dir(out: Path, cfg, from_dict=None, kind: str = "flow") -> None:
     except (ValueError, TypeError) as err:
         raise UserError(f"--out {config}: is not the config of a {kind} run ({err})") from None
     differ = _differences(saved.to_dict(), cfg.to_dict())
+    if precision_given:
+        differ = [d for d in differ if not d.startswith("train.precision ")]
     if differ and (out / "checkpoint.pt").exists():
         raise UserError(
             f"--out {out}: holds a run of another config ({'; '.join(differ)}); resume it with "

@@ -204,7 +204,9 @@ def run(args: argparse.Namespace) -> int:
         prepared = prepare(cfg, args.data, args.split, args.extra_data)
     except DataError as err:
         raise UserError(f"--data {args.data}: {err}") from None
-    check_out_dir(Path(args.out), prepared[0], from_dict, kind="policy")
+    check_out_dir(
+        Path(args.out), prepared[0], from_dict, "policy", precision_given=args.precision is not None
+    )
     check_resumes_same_data(Path(args.out), prepared[2])
     try:
         summary = train_policy(
