@@ -49,8 +49,9 @@ def add_training_arguments(p: argparse.ArgumentParser, snapshot_help: str) -> No
         default=None,
         help="forward-pass arithmetic (default: the preset's fp32); bf16: bfloat16 autocast "
         "with float32 weights, about 0.67 of fp32's step time on a CPU with AVX512-BF16 "
-        "(lscpu: avx512_bf16) or a GPU, slower on a CPU without; eval runs float32 either way. Given on a resume, the run goes on in this arithmetic "
-        "(e.g. fp32 after a bf16 run diverged; loss.csv's precision column says which)",
+        "(lscpu: avx512_bf16) or a GPU, slower on a CPU without; eval runs float32 either "
+        "way. Given on a resume, the run goes on in this arithmetic (e.g. fp32 after a bf16 "
+        "run diverged; loss.csv's precision column says which)",
     )
     p.add_argument(
         "--resnet-weights",
