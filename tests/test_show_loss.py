@@ -31,6 +31,14 @@ def test_show_loss_draws_every_run(tmp_path, capsys):
     assert ((img[..., 2] > 180) & (img[..., 1] < 90) & (img[..., 0] < 90)).sum() > 100
     assert ((img[..., 0] > 170) & (img[..., 1] > 90) & (img[..., 2] < 60)).sum() > 100
     assert "wrote" in capsys.readouterr().out
+    # --from-step: a closer look at the late rows (the first run's are dropped before 500)
+    late = tmp_path / "late.png"
+    assert (
+        main(["show-loss", "--runs", f"{a.parent},{b}", "--out", str(late), "--from-step", "500"])
+        == 0
+    )
+    assert cv2.imread(str(late)).shape == (HEIGHT, WIDTH, 3)
+    assert not (cv2.imread(str(late)) == img).all()
     # a NaN row is left out of the line, not drawn at the axis
     assert loss_image({"x": [(10, float("nan")), (20, 0.1), (30, 0.05)]}).shape[:2] == (
         HEIGHT,
@@ -56,5 +64,7 @@ def test_show_loss_refusals(tmp_path, capsys):
     assert "labelled 'run'" in capsys.readouterr().err
     assert main(argv + ["--labels", "one"]) == 2
     assert "1 labels for 2 runs" in capsys.readouterr().err
+    assert main(["show-loss", "--runs", str(good.parent), "--from-step", "30"] + argv[-2:]) == 2
+    assert "no rows from --from-step 30 on" in capsys.readouterr().err
     with pytest.raises(ValueError, match="no rows"):
         read_loss_log(write_log(tmp_path / "new.csv", []))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from faf_sim.commands.errors import UserError, output_file, positive_int
+from faf_sim.commands.errors import UserError, non_negative_int, output_file, positive_int
 
 
 def register(subparsers) -> None:
@@ -24,6 +24,13 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, help="PNG to write")
     p.add_argument(
         "--smooth", type=positive_int, default=10, help="running mean over this many log rows"
+    )
+    p.add_argument(
+        "--from-step",
+        type=non_negative_int,
+        default=0,
+        metavar="STEP",
+        help="draw the rows from STEP on (a closer look at a run's late steps)",
     )
     p.set_defaults(func=run)
 
@@ -55,12 +62,15 @@ def run(args: argparse.Namespace) -> int:
         if label in logs:
             raise UserError(f"two runs are labelled {label!r}: name them with --labels")
         try:
-            logs[label] = read_loss_log(path)
+            rows = read_loss_log(path)
         except ValueError as err:
             raise UserError(f"--runs {name}: {err}") from None
+        logs[label] = [(step, loss) for step, loss in rows if step >= args.from_step]
+        if not logs[label]:
+            raise UserError(f"--runs {name}: has no rows from --from-step {args.from_step} on")
     out.parent.mkdir(parents=True, exist_ok=True)
     try:
-        save_loss(logs, out, args.smooth)
+        save_loss(logs, out, args.smooth, args.from_step)
     except ValueError as err:
         raise UserError(str(err)) from None
     print(f"wrote {out}")

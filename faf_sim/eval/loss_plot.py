@@ -57,10 +57,12 @@ def smooth(values: Sequence[float], window_rows: int) -> list[float]:
 
 
 def loss_image(
-    logs: Mapping[str, Sequence[tuple[int, float]]], smooth_rows: int = 10
+    logs: Mapping[str, Sequence[tuple[int, float]]], smooth_rows: int = 10, from_step: int = 0
 ) -> np.ndarray:
     """(HEIGHT, WIDTH, 3) uint8 RGB: a line per run (label -> its `read_loss_log` rows) of
-    its loss, the running mean of `smooth_rows` rows, on a log axis against the step."""
+    its loss, the running mean of `smooth_rows` rows, on a log axis against the step, from
+    `from_step` on."""
+    logs = {label: [(s, v) for s, v in rows if s >= from_step] for label, rows in logs.items()}
     curves = {}
     for label, rows in logs.items():
         finite = [(s, v) for s, v in rows if math.isfinite(v) and v > 0]
@@ -72,14 +74,17 @@ def loss_image(
     left, right = 80, _legend_margin(list(curves), 200, WIDTH)
     top, bottom = 64, 60
     plot_w, plot_h = WIDTH - left - right, HEIGHT - top - bottom
-    x_hi = max(max(steps) for steps, _ in curves.values()) * 1.02
+    x_lo = from_step
+    x_hi = max(max(steps) for steps, _ in curves.values())
+    x_hi += 0.02 * (x_hi - x_lo)
     every = [v for _, losses in curves.values() for v in losses]
     lo_dec = math.floor(math.log10(min(every)))
     hi_dec = max(math.ceil(math.log10(max(every))), lo_dec + 1)
 
     def to_px(step: float, loss: float) -> tuple[int, int]:
         frac = (math.log10(loss) - lo_dec) / (hi_dec - lo_dec)
-        return int(round(left + step / x_hi * plot_w)), int(round(top + plot_h * (1 - frac)))
+        u = left + (step - x_lo) / (x_hi - x_lo) * plot_w
+        return int(round(u)), int(round(top + plot_h * (1 - frac)))
 
     img = np.full((HEIGHT, WIDTH, 3), 255, np.uint8)
     _text(img, "Training loss against the step (loss.csv)", (left, 22), 0.5)
@@ -96,8 +101,8 @@ def loss_image(
                 tick = f"{value:g}"
                 _text(img, tick, (left - 10 - _text_width(tick), v + 5))
     _vertical_text(img, "loss (log scale)", left - 58, top + plot_h // 2 - 60, 0.5)
-    step_tick = _nice_step(x_hi)
-    k = 0
+    step_tick = _nice_step(x_hi - x_lo)
+    k = math.ceil(x_lo / step_tick)
     while k * step_tick <= x_hi:
         u = to_px(k * step_tick, 10.0**lo_dec)[0]
         cv2.line(img, (u, top + plot_h), (u, top + plot_h + 5), BLACK, 1)
@@ -117,5 +122,5 @@ def loss_image(
     return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
 
 
-def save_loss(logs, path, smooth_rows: int = 10) -> None:
-    write_rgb_png(loss_image(logs, smooth_rows), path)
+def save_loss(logs, path, smooth_rows: int = 10, from_step: int = 0) -> None:
+    write_rgb_png(loss_image(logs, smooth_rows, from_step), path)
