@@ -15,10 +15,16 @@
 # scored: 20,000 steps, snapshots at 3600, 7200, 10800 and 14400, the report row at 14400.
 #
 #   STAGE=train-flow bash scripts/policy_long_bf16.sh   # the flow-conditioned policy (~80 min at 2 threads)
+#   STAGE=flow-fp32 bash scripts/policy_long_bf16.sh    # it diverged at ~12,000: on from step 10,800 in float32
 #   STAGE=train-goal bash scripts/policy_long_bf16.sh   # DP-Goal (~110 min); train-lang: DP-Lang
 #   STAGE=flow-faf bash scripts/policy_long_bf16.sh     # Flow as Flow on the same demos (1800 steps, ~20 min)
 #   STAGE=report bash scripts/policy_long_bf16.sh       # the rows the trained runs allow, 13 x 20 episodes each (~25 min a row)
 #   STAGE=table bash scripts/policy_long_bf16.sh        # Table 3 of those rows, paired on the episodes
+#
+# The bf16 flow policy diverged at step ~12,000 (results/closed_loop/long_bf16/: a replay from
+# its step-10,800 snapshot diverged again, the same state in float32 did not), and the guard
+# refuses to resume it. `flow-fp32` goes on from that snapshot in float32 to the stop, in
+# $ROOT/policy_flow_fp32; the Oracle and FaF rows are that run's.
 #
 # Every step resumes: rerun a training to go on from its checkpoint, the report one JSON per
 # row and task. Never run an eval beside a 2-thread training.
@@ -35,15 +41,27 @@ ROOT="$RUNS/long_bf16"
 STOP=14400
 SNAPSHOTS=3600,7200,10800,14400
 
-train_long() {  # COND: the cpu preset on the 20,000-step schedule, stopped at STOP
-  faf-sim train-policy --cond "$1" --data "$DATA" --preset cpu --precision bf16 --steps 20000 \
-    --snapshot-steps "$SNAPSHOTS" --stop-after "$STOP" --out "$ROOT/policy_$1" \
+train_long() {  # COND [PRECISION [RUN]]: the cpu preset on the 20,000-step schedule, stopped at STOP
+  local run=${3:-policy_$1}
+  faf-sim train-policy --cond "$1" --data "$DATA" --preset cpu --precision "${2:-bf16}" \
+    --steps 20000 --snapshot-steps "$SNAPSHOTS" --stop-after "$STOP" --out "$ROOT/$run" \
     --threads "$THREADS" --no-progress
 }
-snapshot() { echo "$ROOT/policy_$1/snapshots/policy_$1_step$STOP"; }
+RESUMED_FROM=10800  # the flow policy's last snapshot before its divergence
+snapshot() {  # COND: the run's snapshot at STOP (the flow policy's: its float32 continuation)
+  local run=policy_$1
+  [[ $1 == flow ]] && run=policy_flow_fp32
+  echo "$ROOT/$run/snapshots/${run}_step$STOP"
+}
 
 case $STAGE in
   train-flow) train_long flow ;;
+  flow-fp32)
+    if [[ ! -d $ROOT/policy_flow_fp32 ]]; then
+      cp -r "$ROOT/policy_flow/snapshots/policy_flow_step$RESUMED_FROM" "$ROOT/policy_flow_fp32"
+    fi
+    train_long flow fp32 policy_flow_fp32
+    ;;
   train-goal) train_long goal ;;
   train-lang) train_long lang ;;
   flow-faf)

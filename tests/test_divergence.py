@@ -19,7 +19,12 @@ from faf_sim.agents.common.train_config import TrainConfig
 from faf_sim.cli import main
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
-DIVERGED = RESULTS / "closed_loop" / "long_bf16" / "run" / "policy_flow" / LOSS_LOG_NAME
+LONG_BF16 = RESULTS / "closed_loop" / "long_bf16" / "run"
+# the bf16 flow policy, and its replay from the step-10,800 snapshot: where the guard stops them
+DIVERGED = {
+    LONG_BF16 / "policy_flow" / LOSS_LOG_NAME: 11980,
+    LONG_BF16 / "bf16_from10800" / LOSS_LOG_NAME: 12350,
+}
 
 
 def first_alarm(path: Path, factor: float = 2.0) -> int | None:
@@ -31,9 +36,10 @@ def first_alarm(path: Path, factor: float = 2.0) -> int | None:
     return None
 
 
-def test_the_guard_stops_the_diverged_run_and_no_committed_healthy_run():
-    assert first_alarm(DIVERGED) == 11980  # its loss: ~0.015 until 11,800, ~1.0 from 12,700
-    healthy = [p for p in RESULTS.rglob(LOSS_LOG_NAME) if p != DIVERGED]
+def test_the_guard_stops_the_diverged_runs_and_no_committed_healthy_run():
+    # their loss: ~0.015 until step 11,500, ~1.0 from 12,600
+    assert {path: first_alarm(path) for path in DIVERGED} == DIVERGED
+    healthy = [p for p in RESULTS.rglob(LOSS_LOG_NAME) if p not in DIVERGED]
     assert len(healthy) >= 80
     assert [p for p in healthy if first_alarm(p) is not None] == []
 

@@ -1,9 +1,9 @@
 """Stopping a training run whose loss has diverged, before its checkpoint is overwritten.
 
 A run can go bad hours into its schedule: the cpu-preset flow policy trained in bfloat16
-(results/closed_loop/long_bf16/) held a loss of ~0.015 until step 11,800 of 20,000, rose
-over the next 800 steps and settled at ~1.0, the loss of a model that ignores its inputs,
-and trained on like that. Every checkpoint and snapshot written after the rise holds the
+(results/closed_loop/long_bf16/) held a loss of ~0.015 until step 11,500 of 20,000, rose
+over the next 1,100 steps and settled at ~1.0, where it had been in its first 50 steps, and
+trained on like that. Every checkpoint and snapshot written after the rise holds the
 broken weights.
 
 The guard watches the loss of the loss log's rows (each the mean over `log_every` steps),
