@@ -65,8 +65,8 @@ def run(args: argparse.Namespace) -> int:
             rows = read_loss_log(path)
         except ValueError as err:
             raise UserError(f"--runs {name}: {err}") from None
-        logs[label] = [(step, loss) for step, loss in rows if step >= args.from_step]
-        if not logs[label]:
+        logs[label] = rows  # save_loss drops the rows before --from-step
+        if not any(step >= args.from_step for step, _ in rows):
             raise UserError(f"--runs {name}: has no rows from --from-step {args.from_step} on")
     out.parent.mkdir(parents=True, exist_ok=True)
     try:

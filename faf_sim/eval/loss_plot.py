@@ -23,6 +23,7 @@ from .success_plots import (
     _legend,
     _legend_margin,
     _nice_step,
+    _step_ticks,
     _text,
     _text_width,
     _vertical_text,
@@ -102,13 +103,7 @@ def loss_image(
                 _text(img, tick, (left - 10 - _text_width(tick), v + 5))
     _vertical_text(img, "loss (log scale)", left - 58, top + plot_h // 2 - 60, 0.5)
     step_tick = _nice_step(x_hi - x_lo)
-    k = math.ceil(x_lo / step_tick)
-    while k * step_tick <= x_hi:
-        u = to_px(k * step_tick, 10.0**lo_dec)[0]
-        cv2.line(img, (u, top + plot_h), (u, top + plot_h + 5), BLACK, 1)
-        tick = f"{k * step_tick:g}"
-        _text(img, tick, (u - _text_width(tick) // 2, top + plot_h + 22))
-        k += 1
+    _step_ticks(img, lambda step: to_px(step, 10.0**lo_dec)[0], x_lo, x_hi, step_tick, top + plot_h)
     axis = "training step"
     _text(img, axis, (left + plot_w // 2 - _text_width(axis, 0.5) // 2, HEIGHT - 14), 0.5)
     entries = []

@@ -251,6 +251,18 @@ def _nice_step(span: float, ticks: int = 5) -> float:
     return next(m * magnitude for m in (1, 2, 2.5, 5, 10) if m * magnitude >= raw)
 
 
+def _step_ticks(img, u_of, x_lo: float, x_hi: float, step_tick: float, v_axis: int) -> None:
+    """Ticks and labels on a step axis at row `v_axis`: every multiple of `step_tick` in
+    [x_lo, x_hi], at column `u_of(step)`."""
+    k = math.ceil(x_lo / step_tick)
+    while k * step_tick <= x_hi:
+        u = u_of(k * step_tick)
+        cv2.line(img, (u, v_axis), (u, v_axis + 5), BLACK, 1)
+        tick = f"{k * step_tick:g}"
+        _text(img, tick, (u - _text_width(tick) // 2, v_axis + 22))
+        k += 1
+
+
 def curve_image(
     curves: Mapping[str, Sequence[Mapping[str, Any]]], colors: Mapping[str, BGR]
 ) -> np.ndarray:
@@ -273,13 +285,7 @@ def curve_image(
           "run's step", (left, 22), 0.5)  # fmt: skip
     _text(img, "whiskers: Wilson 95% interval of the row's pooled episodes", (left, 44), 0.5)
     _percent_axis(img, left, top, plot_w, plot_h, "success [%]")
-    k = 0
-    while k * step_tick <= x_hi:
-        u, _ = to_px(k * step_tick, 0)
-        cv2.line(img, (u, top + plot_h), (u, top + plot_h + 5), BLACK, 1)
-        tick = f"{k * step_tick:g}"
-        _text(img, tick, (u - _text_width(tick) // 2, top + plot_h + 22))
-        k += 1
+    _step_ticks(img, lambda step: to_px(step, 0)[0], 0, x_hi, step_tick, top + plot_h)
     axis = "training step of the policy run"
     _text(img, axis, (left + plot_w // 2 - _text_width(axis, 0.5) // 2, CURVE_HEIGHT - 14), 0.5)
     entries = []
