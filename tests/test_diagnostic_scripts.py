@@ -1,5 +1,5 @@
 """The study scripts' diagnostics: contact_probe.py's stiffening, grasp_diagnosis.py's contact
-depth, video_strip.py's frame picks."""
+depth, video_strip.py's frame picks, end_state_table.py's summary."""
 
 from __future__ import annotations
 
@@ -118,3 +118,36 @@ def test_grasp_diagnosis_records_the_open_hands_nearest_approach_before_the_clos
     assert row["close_step"] is not None and row["nearest_open_step"] <= row["close_step"]
     assert row["nearest_open_dxy_cm"] <= diagnosis.NEAR_CM and row["open_steps_near"] >= 1
     assert row["nearest_open_cm"] < 10.0 and row["lift_cm"] >= 5.0
+
+
+def test_end_state_table_counts_and_summarizes_the_failed_episodes_only(tmp_path):
+    """scripts/end_state_table.py: over the failed episodes, a yes/no term's count of true and
+    a measured term's median [min, max]; a report with no end states is refused."""
+    import json
+
+    import pytest
+    from run_helpers import load_script
+
+    table = load_script("end_state_table")
+
+    def episode(seed, success, offset, released):
+        state = {"success": success, "axis_offset_m": offset, "gripper_released": released}
+        return {"task": "StackCup", "seed": seed, "success": success, "end_state": state}
+
+    report = {
+        "policy": "oracle",
+        "label": "oracle@x",
+        "episodes": [episode(0, True, 0.001, True), episode(1, False, 0.1, True)]
+        + [episode(2, False, 0.3, False), episode(3, False, 0.2, True)],
+    }
+    path = tmp_path / "r.json"
+    path.write_text(json.dumps(report))
+    rows = table.summary_rows(table.episodes_of([path]))
+    assert "| oracle@x | StackCup | 3 of 4 | axis_offset_m | 0.200 [0.100, 0.300] |" in rows
+    assert "| | | | gripper_released | 2 |" in rows
+    assert len(table.episode_rows(table.episodes_of([path]))) == 2 + 4
+    for e in report["episodes"]:
+        del e["end_state"]
+    path.write_text(json.dumps(report))
+    with pytest.raises(SystemExit, match="no episode records an end_state"):
+        table.episodes_of([path])

@@ -189,6 +189,18 @@ class FafEnv(gym.Env):
         """Success and any task terms, from the physical state only."""
         return {"success": False}
 
+    def success_terms(self) -> dict[str, bool | float]:
+        """The success check's terms now (`_evaluate`, physical state), as plain Python bools
+        and floats: what an episode's end looked like to the check, e.g. StackCup's
+        `axis_offset_m` for a cup released beside the other. Reading them changes nothing."""
+        terms = {}
+        for name, value in self._evaluate().items():
+            if isinstance(value, (bool, np.bool_)):
+                terms[name] = bool(value)
+            elif isinstance(value, (int, float, np.integer, np.floating)):
+                terms[name] = float(value)
+        return terms
+
     def instruction(self) -> str:
         """The language instruction of the current episode."""
         return ""

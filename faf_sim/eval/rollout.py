@@ -147,6 +147,9 @@ class EpisodeResult:
     flow ms; agents/policy/actor.EpisodeStats), None for scripted ones;
     carried_lift_m: in tasks that carry an object (`env.carried_body()`), the most its centre
     of mass rose above where reset left it [m], else None: did a failed episode lift it at all?
+    end_state: the task's success terms after the last step (`env.success_terms()`, physical
+    state), e.g. how far off the other cup's axis StackCup's cup came to rest; None for an env
+    without them.
     """
 
     task: str
@@ -159,6 +162,7 @@ class EpisodeResult:
     error: str | None = None
     stats: dict[str, Any] | None = None
     carried_lift_m: float | None = None
+    end_state: dict[str, bool | float] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -218,6 +222,7 @@ def run_episode(
     finally:
         if writer is not None:
             writer.close()
+    success_terms = getattr(env.unwrapped, "success_terms", None)
     return EpisodeResult(
         task=task,
         seed=int(seed),
@@ -228,6 +233,7 @@ def run_episode(
         success_step=success_step,
         stats=actor.episode_stats() if hasattr(actor, "episode_stats") else None,
         carried_lift_m=None if lift is None else float(lift),
+        end_state=None if success_terms is None else success_terms(),
     )
 
 
