@@ -157,6 +157,9 @@ class StackCupEnv(FafEnv):
             "bottom_below_rim_m": bottom_below_rim_m,
             "axis_offset_m": axis_offset_m,
             "cup_tilt_rad": max(tilt_source, tilt_target),
+            # which cup tilted: the carried one dropped on its side, or the other knocked over
+            "moved_cup_tilt_rad": tilt_source,
+            "target_cup_tilt_rad": tilt_target,
             "cup_speed_m_s": speed,
             "gripper_released": released,
             "hand_distance_m": hand_distance_m,
