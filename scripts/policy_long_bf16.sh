@@ -21,6 +21,10 @@
 #   STAGE=report bash scripts/policy_long_bf16.sh       # the rows the trained runs allow, 13 x 20 episodes each (~25 min a row)
 #   STAGE=table bash scripts/policy_long_bf16.sh        # Table 3 of those rows, paired on the episodes
 #
+# STOP=7200 (any snapshot step) makes every stage work at that step instead: a training ends
+# there (rerun without STOP to go on), `report` and `table` give the rows of the runs' step-7200
+# snapshots (the flow policy's from its bf16 run, before the divergence) in report_step7200.*.
+#
 # The bf16 flow policy diverged at step ~12,000 (results/closed_loop/long_bf16/: a replay from
 # its step-10,800 snapshot diverged again, the same state in float32 did not), and the guard
 # refuses to resume it. `flow-fp32` goes on from that snapshot in float32 to the stop, in
@@ -38,7 +42,7 @@ THREADS=${THREADS:-2}
 WORKERS=${WORKERS:-2}
 EVAL_THREADS=${EVAL_THREADS:-1}   # torch threads per eval worker: episodes replay at one count
 ROOT="$RUNS/long_bf16"
-STOP=14400
+STOP=${STOP:-14400}
 SNAPSHOTS=3600,7200,10800,14400
 
 train_long() {  # COND [PRECISION [RUN]]: the cpu preset on the 20,000-step schedule, stopped at STOP
@@ -48,9 +52,9 @@ train_long() {  # COND [PRECISION [RUN]]: the cpu preset on the 20,000-step sche
     --threads "$THREADS" --no-progress
 }
 RESUMED_FROM=10800  # the flow policy's last snapshot before its divergence
-snapshot() {  # COND: the run's snapshot at STOP (the flow policy's: its float32 continuation)
+snapshot() {  # COND: the run's snapshot at STOP (the flow policy's after 10800: its float32 continuation)
   local run=policy_$1
-  [[ $1 == flow ]] && run=policy_flow_fp32
+  [[ $1 == flow && $STOP -gt $RESUMED_FROM ]] && run=policy_flow_fp32
   echo "$ROOT/$run/snapshots/${run}_step$STOP"
 }
 
@@ -86,8 +90,10 @@ case $STAGE in
     done
     ;;
   table)
+    report=report
+    [[ $STOP == 14400 ]] || report=report_step$STOP
     faf-sim eval-table "$OUT"/episodes/*@step${STOP}_*.json --common-episodes \
-      --json "$OUT/report.json"
+      --json "$OUT/$report.json"
     for run in "$ROOT"/policy_* "$ROOT"/flow_faf; do  # the runs' records, not their checkpoints
       [[ -d $run ]] || continue
       mkdir -p "$OUT/run/$(basename "$run")"
