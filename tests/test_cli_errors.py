@@ -225,10 +225,12 @@ MISTAKES = [
     ("bench-policy --repeats 0", "argument --repeats: 0 is not >= 1"),
     ("bench-policy --ode-steps 0", "argument --ode-steps: 0 is not >= 1"),
     ("bench-policy --preset big", "argument --preset: invalid choice"),
+    ("bench-policy --device gpu0", "--device 'gpu0' is not a torch device"),
     # bench-train
     ("bench-train --repeats 0", "argument --repeats: 0 is not >= 1"),
     ("bench-train --preset tiny", "bf16 needs images of at least 32 px, not 16"),
     ("bench-train --cond image", "argument --cond: invalid choice"),
+    ("bench-train --device gpu0", "--device 'gpu0' is not a torch device"),
     # train --precision
     ("train-policy --data {data} --out {new} --precision fp16", "argument --precision: invalid"),
     ("train-flow --data {data} --out {new} --precision fp16", "argument --precision: invalid"),

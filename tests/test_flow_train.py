@@ -400,13 +400,14 @@ def test_ddp_training_with_two_processes(data_dir, tmp_path):
     assert not torch.equal(state["rng"][0], state["rng"][1])  # ranks draw their own noise
 
 
-@pytest.mark.slow  # ~1 min: bench-flow and three short trainings at the tiny preset
+@pytest.mark.slow  # ~1 min: bench-flow, three short trainings and the policy benches (tiny preset)
 def test_device_paper_check_script_runs_its_cpu_smoke_path(tmp_path):
     import subprocess
 
     script = Path(__file__).resolve().parents[1] / "scripts" / "device_paper_check.sh"
     env = dict(os.environ, OUT=str(tmp_path), PRESET="tiny", DEVICE="cpu", STEPS="3")
-    env.update(BATCH="8", DIFFUSION_BATCH="4", FAF_SIM_CACHE=str(tmp_path / "cache"))
+    env.update(BATCH="8", DIFFUSION_BATCH="4", POLICY_GOAL_BATCH="4")
+    env.update(FAF_SIM_CACHE=str(tmp_path / "cache"))
     subprocess.run(["bash", str(script)], env=env, check=True, capture_output=True)
     bench = json.loads((tmp_path / "bench_flow.json").read_text())
     assert set(bench) == {"faf_ms", "fm_ms", "diffusion_ms"}
@@ -414,3 +415,10 @@ def test_device_paper_check_script_runs_its_cpu_smoke_path(tmp_path):
     assert set(summary) == {"faf", "fm", "diffusion"}
     assert summary["diffusion"]["batch_size"] == 4 and summary["faf"]["batch_size"] == 8
     assert all(entry["timed_steps"] == 3 and entry["s_per_step"] > 0 for entry in summary.values())
+    # the policy's figures: a call at batch 1, training steps of the flow and goal policies
+    assert not list(tmp_path.glob("*.failed"))
+    assert json.loads((tmp_path / "bench_policy.json").read_text())["policy_ms"] > 0
+    for cond, batch in (("flow", 8), ("goal", 4)):
+        train = json.loads((tmp_path / f"bench_train_{cond}.json").read_text())
+        assert train["cond"] == cond and train["batch"] == batch and train["image_px"] == 32
+        assert train["hours_for_preset_steps"] > 0

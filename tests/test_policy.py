@@ -658,6 +658,7 @@ def test_bench_policy_prints_its_figures(capsys):
     line = json.loads(capsys.readouterr().out)
     assert line["ode_steps"] == 10 and line["image_px"] == 16
     assert line["policy_ms"] >= line["trunk_call_ms"] > 0 and line["faf_flow_ms"] > 0
+    assert line["device"] == "cpu"
 
 
 def _ddp_worker(rank: int, world: int, data_dir: str, out: str, port: int):

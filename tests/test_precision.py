@@ -160,3 +160,8 @@ def test_bench_train_prints_both_precisions_step_times(capsys):
     assert line["bf16_over_fp32"] == pytest.approx(line["bf16_step_s"] / line["fp32_step_s"], 0.05)
     assert line["batch"] == 4 and line["cond"] == "goal"
     assert line["cpu_avx512_bf16"] in (True, False)
+    # the tiny preset's 100 steps at the faster precision
+    fastest = min(line["fp32_step_s"], line["bf16_step_s"])
+    assert line["preset_steps"] == 100 and line["device"] == "cpu"
+    assert line["hours_for_preset_steps"] == pytest.approx(fastest * 100 / 3600, rel=0.05, abs=2e-3)
+    assert "max_memory_allocated_gib" not in line  # a GPU's figure

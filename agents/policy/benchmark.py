@@ -35,21 +35,43 @@ def random_inputs(cfg, generator: torch.Generator, batch_size: int = 1) -> dict:
     return batch
 
 
-def _median_ms(fn, repeats: int, warmup: int) -> float:
+def _sync(device: torch.device | None) -> None:
+    """Wait for the device's queued kernels: a CUDA call returns before its work is done."""
+    if device is not None and device.type == "cuda":
+        torch.cuda.synchronize(device)
+
+
+def _median_ms(fn, repeats: int, warmup: int, device: torch.device | None = None) -> float:
     for _ in range(warmup):
         fn()
     times = []
     for _ in range(repeats):
+        _sync(device)
         start = time.perf_counter()
         fn()
+        _sync(device)
         times.append(1000.0 * (time.perf_counter() - start))
     return statistics.median(times)
 
 
+def _to(batch: dict, device: torch.device) -> dict:
+    return {k: v.to(device) for k, v in batch.items()}
+
+
+def _peak_memory(device: torch.device) -> dict:
+    """The run's peak allocated GPU memory [GiB] (`{}` on the CPU)."""
+    if device.type != "cuda":
+        return {}
+    return {"max_memory_allocated_gib": torch.cuda.max_memory_allocated(device) / 2**30}
+
+
 @torch.inference_mode()
-def benchmark(preset_name: str = "cpu", repeats: int = 20, warmup: int = 3, ode_steps=None):
+def benchmark(
+    preset_name: str = "cpu", repeats: int = 20, warmup: int = 3, ode_steps=None, device="cpu"
+):
     """`{"policy_ms", "observation_ms", "trunk_call_ms", "ode_steps", "faf_flow_ms"}`: medians
-    at batch 1 on the CPU, untrained weights (the speed does not depend on them)."""
+    at batch 1 on `device` (the CPU, or a GPU: `cuda`), untrained weights (the speed does not
+    depend on them)."""
     from ..flow.config import preset as flow_preset
     from ..flow.evaluate import random_batch as flow_batch
     from ..flow.models import build_model
@@ -57,27 +79,31 @@ def benchmark(preset_name: str = "cpu", repeats: int = 20, warmup: int = 3, ode_
     cfg = replace(preset(preset_name, "flow"), tasks=("ReachTarget",), data_image_size=128)
     if ode_steps:
         cfg = replace(cfg, ode_steps=int(ode_steps))
-    model = ChunkPolicy(cfg).for_inference()  # as agents/policy/actor.load_policy has it
+    device = torch.device(device)
+    # as agents/policy/actor.load_policy has it
+    model = ChunkPolicy(cfg).for_inference().to(device)
     generator = torch.Generator().manual_seed(0)
-    batch = random_batch(model, generator)
+    batch = _to(random_batch(model, generator), device)
     context = model.context(batch)
-    chunk = torch.randn(1, cfg.chunk, ACTION_DIM, generator=generator)
+    chunk = torch.randn(1, cfg.chunk, ACTION_DIM, generator=generator).to(device)
     step = model.trunk.modulations(context[:, None])  # one ODE step's, as predict has them
     flow_cfg = flow_preset(preset_name)
-    flow_model = build_model(flow_cfg).eval()
-    flow_input = flow_batch(flow_cfg)
+    flow_model = build_model(flow_cfg).eval().to(device)
+    flow_input = _to(flow_batch(flow_cfg), device)
     return {
-        "policy_ms": _median_ms(lambda: model.predict(batch), repeats, warmup),
-        "observation_ms": _median_ms(lambda: model.context(batch), repeats, warmup),
+        "policy_ms": _median_ms(lambda: model.predict(batch), repeats, warmup, device),
+        "observation_ms": _median_ms(lambda: model.context(batch), repeats, warmup, device),
         "trunk_call_ms": _median_ms(
             lambda: model.trunk(chunk, positions=model.positions, modulations=step),
             repeats,
             warmup,
+            device,
         ),
         "ode_steps": cfg.ode_steps,
         "cameras": list(cfg.model.cameras),
         "image_px": cfg.model.image_size,
-        "faf_flow_ms": _median_ms(lambda: flow_model.generate(flow_input), repeats, warmup),
+        "faf_flow_ms": _median_ms(lambda: flow_model.generate(flow_input), repeats, warmup, device),
+        "device": str(device),
         "threads": torch.get_num_threads(),
     }
 
@@ -102,26 +128,30 @@ def train_step_benchmark(
     warmup: int = 2,
     image_size: int | None = None,
     batch_size: int | None = None,
+    device: str = "cpu",
 ) -> dict:
     """Seconds per optimizer step (forward, backward, clipping, fused AdamW) of the preset's
-    policy at its batch, in float32 and under bfloat16 autocast (TrainConfig.precision, as
-    agents/common/train.py runs it), the two alternating step by step so that both see the
-    same load: `{"fp32_step_s", "bf16_step_s", "bf16_over_fp32", ...}`, medians."""
+    policy at its batch on `device`, in float32 and under bfloat16 autocast
+    (TrainConfig.precision, as agents/common/train.py runs it), the two alternating step by
+    step so that both see the same load: `{"fp32_step_s", "bf16_step_s", "bf16_over_fp32",
+    "hours_for_preset_steps", ...}`, medians; on a GPU also the peak memory of both models."""
     cfg = preset(preset_name, cond)
     cfg = replace(cfg, tasks=("ReachTarget",), data_image_size=512, vocabulary=("a", "b"))
     if image_size:
         cfg = replace(cfg, model=replace(cfg.model, image_size=int(image_size)))
     batch_size = batch_size or cfg.train.batch_size
-    batch = training_batch(cfg, batch_size, torch.Generator().manual_seed(0))
+    device = torch.device(device)
+    batch = _to(training_batch(cfg, batch_size, torch.Generator().manual_seed(0)), device)
     steps = {}
     for precision in ("fp32", "bf16"):
         check_precision(replace(cfg.train, precision=precision), cfg.model.image_size)
         torch.manual_seed(0)
-        model = in_precision(ChunkPolicy(cfg).train(), precision)  # as the training loop has it
+        # as the training loop has it
+        model = in_precision(ChunkPolicy(cfg).train().to(device), precision)
         optimizer = torch.optim.AdamW(model.parameters(), lr=1e-4, fused=True)
 
         def step(model=model, optimizer=optimizer, precision=precision):
-            with forward_precision("cpu", precision):
+            with forward_precision(device.type, precision):
                 loss = model.loss(batch)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
@@ -132,8 +162,10 @@ def train_step_benchmark(
     times = {precision: [] for precision in steps}
     for i in range(warmup + repeats):
         for precision, step in steps.items():
+            _sync(device)
             start = time.perf_counter()
             step()
+            _sync(device)
             if i >= warmup:
                 times[precision].append(time.perf_counter() - start)
     fp32, bf16 = (statistics.median(times[p]) for p in ("fp32", "bf16"))
@@ -141,12 +173,17 @@ def train_step_benchmark(
         "fp32_step_s": fp32,
         "bf16_step_s": bf16,
         "bf16_over_fp32": bf16 / fp32,
+        # the preset's whole schedule at the faster precision: what a full run would take here
+        "preset_steps": cfg.train.steps,
+        "hours_for_preset_steps": min(fp32, bf16) * cfg.train.steps / 3600,
         "cond": cond,
         "batch": batch_size,
         "image_px": cfg.model.image_size,
         "repeats": repeats,
+        "device": str(device),
         "threads": torch.get_num_threads(),
         "cpu_avx512_bf16": cpu_has_avx512_bf16(),
+        **_peak_memory(device),
     }
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from faf_sim.commands.errors import non_negative_int, positive_int
+from faf_sim.commands.errors import check_device, non_negative_int, positive_int
 
 
 def register(subparsers) -> None:
@@ -22,6 +22,7 @@ def register(subparsers) -> None:
     p.add_argument("--repeats", type=positive_int, default=20)
     p.add_argument("--warmup", type=non_negative_int, default=3)
     p.add_argument("--threads", type=positive_int, default=None, help="torch CPU threads")
+    p.add_argument("--device", default="cpu", help="cpu, or a GPU: cuda")
     p.set_defaults(func=run)
 
 
@@ -30,8 +31,9 @@ def run(args: argparse.Namespace) -> int:
 
     from faf_sim.agents.policy.benchmark import benchmark
 
+    check_device(args.device)
     if args.threads:
         torch.set_num_threads(args.threads)
-    result = benchmark(args.preset, args.repeats, args.warmup, args.ode_steps)
+    result = benchmark(args.preset, args.repeats, args.warmup, args.ode_steps, args.device)
     print(json.dumps({k: round(v, 3) if isinstance(v, float) else v for k, v in result.items()}))
     return 0

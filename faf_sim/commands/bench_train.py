@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from faf_sim.commands.errors import UserError, non_negative_int, positive_int
+from faf_sim.commands.errors import UserError, check_device, non_negative_int, positive_int
 
 
 def register(subparsers) -> None:
@@ -26,6 +26,7 @@ def register(subparsers) -> None:
     p.add_argument("--repeats", type=positive_int, default=10)
     p.add_argument("--warmup", type=non_negative_int, default=2)
     p.add_argument("--threads", type=positive_int, default=None, help="torch CPU threads")
+    p.add_argument("--device", default="cpu", help="cpu, or a GPU (cuda): then also peak memory")
     p.set_defaults(func=run)
 
 
@@ -34,11 +35,18 @@ def run(args: argparse.Namespace) -> int:
 
     from faf_sim.agents.policy.benchmark import train_step_benchmark
 
+    check_device(args.device)
     if args.threads:
         torch.set_num_threads(args.threads)
     try:
         result = train_step_benchmark(
-            args.preset, args.cond, args.repeats, args.warmup, args.image_size, args.batch_size
+            args.preset,
+            args.cond,
+            args.repeats,
+            args.warmup,
+            args.image_size,
+            args.batch_size,
+            args.device,
         )
     except ValueError as err:  # bf16 below its minimum image size
         raise UserError(str(err)) from None
