@@ -37,6 +37,7 @@ from .checkpoint import (
     save_snapshot,
 )
 from .data_record import TRAIN_DATA_NAME, check_same_data, write_record
+from .device import peak_memory
 from .divergence import DEFAULT_FACTOR, DivergenceGuard, TrainingDiverged
 from .train_config import build_dataclass
 
@@ -341,8 +342,7 @@ def train(
                 break
     bar.close()
     summary = {"step": step, "steps": tc.steps, "loss": last_loss, "steps_run": step - first_step}
-    if torch.device(device).type == "cuda":  # what a GPU run needs to know before scaling up
-        summary["max_memory_allocated_gib"] = torch.cuda.max_memory_allocated(device) / 2**30
+    summary.update(peak_memory(device))
     if rank == 0 and summary["steps_run"]:  # a call that trained nothing keeps the record
         (out / "train_summary.json").write_text(json.dumps(summary) + "\n")
     return summary

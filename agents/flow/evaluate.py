@@ -34,6 +34,7 @@ from faf_sim.eval.seed_means import seed_summary
 
 from ..common import data_record
 from ..common.checkpoint import CONFIG_NAME, LOSS_LOG_NAME
+from ..common.device import synchronize
 from .config import FlowGenConfig, check_comparable, load_config, method_name, with_method
 from .dataset import (
     FlowDataset,
@@ -91,12 +92,10 @@ def time_generation(model, batch: dict, device="cpu", repeats=20, warmup=3, **ge
     """Median ms of one flow for `batch` (batch 1) after `warmup` untimed calls."""
     times = []
     for i in range(warmup + repeats):
-        if device != "cpu" and torch.cuda.is_available():
-            torch.cuda.synchronize()
+        synchronize(device)
         t0 = time.perf_counter()
         model.generate(batch, **gen_kwargs)
-        if device != "cpu" and torch.cuda.is_available():
-            torch.cuda.synchronize()
+        synchronize(device)
         if i >= warmup:
             times.append(1000.0 * (time.perf_counter() - t0))
     return statistics.median(times)

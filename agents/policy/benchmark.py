@@ -11,6 +11,7 @@ from dataclasses import replace
 
 import torch
 
+from ..common.device import peak_memory, synchronize
 from ..common.train import forward_precision, in_precision
 from ..common.train_config import check_precision
 from .actions import ACTION_DIM
@@ -35,34 +36,21 @@ def random_inputs(cfg, generator: torch.Generator, batch_size: int = 1) -> dict:
     return batch
 
 
-def _sync(device: torch.device | None) -> None:
-    """Wait for the device's queued kernels: a CUDA call returns before its work is done."""
-    if device is not None and device.type == "cuda":
-        torch.cuda.synchronize(device)
-
-
-def _median_ms(fn, repeats: int, warmup: int, device: torch.device | None = None) -> float:
+def _median_ms(fn, repeats: int, warmup: int, device: torch.device) -> float:
     for _ in range(warmup):
         fn()
     times = []
     for _ in range(repeats):
-        _sync(device)
+        synchronize(device)
         start = time.perf_counter()
         fn()
-        _sync(device)
+        synchronize(device)
         times.append(1000.0 * (time.perf_counter() - start))
     return statistics.median(times)
 
 
 def _to(batch: dict, device: torch.device) -> dict:
     return {k: v.to(device) for k, v in batch.items()}
-
-
-def _peak_memory(device: torch.device) -> dict:
-    """The run's peak allocated GPU memory [GiB] (`{}` on the CPU)."""
-    if device.type != "cuda":
-        return {}
-    return {"max_memory_allocated_gib": torch.cuda.max_memory_allocated(device) / 2**30}
 
 
 @torch.inference_mode()
@@ -89,7 +77,7 @@ def benchmark(
     step = model.trunk.modulations(context[:, None])  # one ODE step's, as predict has them
     flow_cfg = flow_preset(preset_name)
     flow_model = build_model(flow_cfg).eval().to(device)
-    flow_input = _to(flow_batch(flow_cfg), device)
+    flow_input = flow_batch(flow_cfg, device=device)
     return {
         "policy_ms": _median_ms(lambda: model.predict(batch), repeats, warmup, device),
         "observation_ms": _median_ms(lambda: model.context(batch), repeats, warmup, device),
@@ -162,10 +150,10 @@ def train_step_benchmark(
     times = {precision: [] for precision in steps}
     for i in range(warmup + repeats):
         for precision, step in steps.items():
-            _sync(device)
+            synchronize(device)
             start = time.perf_counter()
             step()
-            _sync(device)
+            synchronize(device)
             if i >= warmup:
                 times[precision].append(time.perf_counter() - start)
     fp32, bf16 = (statistics.median(times[p]) for p in ("fp32", "bf16"))
@@ -183,7 +171,7 @@ def train_step_benchmark(
         "device": str(device),
         "threads": torch.get_num_threads(),
         "cpu_avx512_bf16": cpu_has_avx512_bf16(),
-        **_peak_memory(device),
+        **peak_memory(device),
     }
 
 
