@@ -42,8 +42,9 @@ THREADS=${THREADS:-2}
 WORKERS=${WORKERS:-2}
 EVAL_THREADS=${EVAL_THREADS:-1}   # torch threads per eval worker: episodes replay at one count
 ROOT="$RUNS/long_bf16"
-STOP=${STOP:-14400}
-SNAPSHOTS=3600,7200,10800,14400
+FINAL_STOP=14400   # the report row's step, fixed before any run was scored
+STOP=${STOP:-$FINAL_STOP}
+SNAPSHOTS=3600,7200,10800,$FINAL_STOP
 
 train_long() {  # COND [PRECISION [RUN]]: the cpu preset on the 20,000-step schedule, stopped at STOP
   local run=${3:-policy_$1}
@@ -91,7 +92,7 @@ case $STAGE in
     ;;
   table)
     report=report
-    [[ $STOP == 14400 ]] || report=report_step$STOP
+    [[ $STOP == "$FINAL_STOP" ]] || report=report_step$STOP
     faf-sim eval-table "$OUT"/episodes/*@step${STOP}_*.json --common-episodes \
       --json "$OUT/$report.json"
     for run in "$ROOT"/policy_* "$ROOT"/flow_faf; do  # the runs' records, not their checkpoints
