@@ -17,7 +17,8 @@
 #   STAGE=train-flow bash scripts/policy_long_bf16.sh   # the flow-conditioned policy (~80 min at 2 threads)
 #   STAGE=flow-fp32 bash scripts/policy_long_bf16.sh    # it diverged at ~12,000: on from step 10,800 in float32
 #   STAGE=train-goal bash scripts/policy_long_bf16.sh   # DP-Goal (~110 min); train-lang: DP-Lang
-#   STAGE=flow-faf bash scripts/policy_long_bf16.sh     # Flow as Flow on the same demos (1800 steps, ~20 min)
+#   STAGE=flow-faf bash scripts/policy_long_bf16.sh     # Flow as Flow on the same demos (1800 steps, ~15 min)
+#   STAGE=flow-diffusion (flow-fm): the Track2Act-style diffusion (fm) flow run, the same way
 #   STAGE=report bash scripts/policy_long_bf16.sh       # the rows the trained runs allow, 13 x 20 episodes each (~25 min a row)
 #   STAGE=table bash scripts/policy_long_bf16.sh        # Table 3 of those rows, paired on the episodes
 #
@@ -34,7 +35,7 @@
 # row and task. Never run an eval beside a 2-thread training.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-STAGE=${STAGE:?name a STAGE: train-flow, train-goal, train-lang, flow-faf, report or table}
+STAGE=${STAGE:?name a STAGE: train-flow, flow-fp32, train-goal, train-lang, flow-faf, flow-fm, flow-diffusion, report or table}
 DATA=${DATA:-data_firm}   # faf-sim collect --tasks all --episodes 30 --out data_firm/ (the default collect)
 RUNS=${RUNS:-runs}
 OUT=${OUT:-results/closed_loop/long_bf16}
@@ -69,15 +70,17 @@ case $STAGE in
     ;;
   train-goal) train_long goal ;;
   train-lang) train_long lang ;;
-  flow-faf)
-    faf-sim train-flow --method faf --data "$DATA" --preset cpu --zero-shot-tasks '' \
-      --out "$ROOT/flow_faf" --threads "$THREADS" --no-progress
+  flow-faf | flow-fm | flow-diffusion)  # a Flow Generation run: the cpu preset, all 13 tasks
+    method=${STAGE#flow-}
+    faf-sim train-flow --method "$method" --data "$DATA" --preset cpu --zero-shot-tasks '' \
+      --out "$ROOT/flow_$method" --threads "$THREADS" --no-progress
     ;;
   report)
     mkdir -p "$OUT/episodes"
     source scripts/study_eval.sh
     # method:conditioning run:flow run ("" for none); a row is run once its runs exist
-    for row in oracle:flow: faf:flow:"$ROOT/flow_faf" dp-goal:goal: dp-lang:lang:; do
+    for row in oracle:flow: faf:flow:"$ROOT/flow_faf" dp-goal:goal: dp-lang:lang: \
+        diffusion:flow:"$ROOT/flow_diffusion" fm:flow:"$ROOT/flow_fm"; do
       IFS=: read -r method cond flow_run <<< "$row"
       snap=$(snapshot "$cond")
       if [[ ! -d $snap || ( -n $flow_run && ! -f $flow_run/train_summary.json ) ]]; then
@@ -95,7 +98,7 @@ case $STAGE in
     [[ $STOP == "$FINAL_STOP" ]] || report=report_step$STOP
     faf-sim eval-table "$OUT"/episodes/*@step${STOP}_*.json --common-episodes \
       --json "$OUT/$report.json"
-    for run in "$ROOT"/policy_* "$ROOT"/flow_faf; do  # the runs' records, not their checkpoints
+    for run in "$ROOT"/policy_* "$ROOT"/flow_*; do  # the runs' records, not their checkpoints
       [[ -d $run ]] || continue
       mkdir -p "$OUT/run/$(basename "$run")"
       cp "$run"/{config.json,loss.csv,train_data.json} "$OUT/run/$(basename "$run")/"
