@@ -89,8 +89,9 @@ def test_merge_two_task_sets_and_two_policies(tmp_path, capsys):
     assert len(merged["expert"]["sources"]) == 2
     text = capsys.readouterr().out
     assert "PushChair" in text and "StackCup" in text and "Avg." in text
-    # 2 tables, pooled, paired (expert vs random: no faf or oracle row, so the first), cost
-    assert (tmp_path / "table.md").read_text().count("| expert ") == 5
+    # 2 tables, pooled, paired and task by task (expert vs random: no faf or oracle row, so
+    # the first), cost
+    assert (tmp_path / "table.md").read_text().count("| expert ") == 6
 
 
 def test_duplicate_episode_is_refused(tmp_path, capsys):
@@ -494,6 +495,28 @@ def test_pairs_against_the_oracle_split_by_the_flows_ade(tmp_path):
         "3",
         "0.625",
     ]
+
+
+def test_pairs_split_task_by_task(tmp_path):
+    # faf and dp-goal tie overall (3 of 8 each), but faf loses every OpenDrawer episode it
+    # differs on and wins every PushChair one
+    faf = [episode("PushChair", s, s < 3) for s in range(4)]
+    faf += [episode("OpenDrawer", s, False) for s in range(4)]
+    goal = [episode("PushChair", s, False) for s in range(4)]
+    goal += [episode("OpenDrawer", s, s < 3) for s in range(4)]
+    goal.append(episode("StackCup", 0, True))  # no faf episode of StackCup: no column
+    result = eval_table(tmp_path, [learned("faf", "faf", faf), learned("dp-goal", "dp-goal", goal)])
+    (pair,) = result["paired"]
+    assert (pair["only_a"], pair["only_b"], pair["difference_points"]) == (3, 3, 0.0)
+    assert pair["by_task"] == {
+        "OpenDrawer": {"episodes": 4, "only_a": 0, "only_b": 3},
+        "PushChair": {"episodes": 4, "only_a": 3, "only_b": 0},
+    }
+    md = (tmp_path / "table.md").read_text()
+    header = next(x for x in md.splitlines() if x.startswith("| A vs B") and "PushChair" in x)
+    assert [c.strip() for c in header.split("|")[2:-1]] == ["PushChair", "OpenDrawer"]
+    line = [x for x in md.splitlines() if x.startswith("| faf vs dp-goal")][-1]
+    assert [c.strip() for c in line.split("|")[2:-1]] == ["3 : 0", "0 : 3"]
 
 
 def test_one_row_has_no_pairs(tmp_path):

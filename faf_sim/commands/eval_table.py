@@ -256,6 +256,15 @@ def _markdown(merged, task_order, ade, curves, targets, paired, outputs, ade_pic
             tables.paired_table(paired),
             "",
         ]
+        by_task = tables.paired_task_table(paired, task_order)
+        if by_task:
+            lines += [
+                "The same pairs task by task: the episodes only A solved : only B solved. "
+                "Is a difference one task's, or spread over all of them?",
+                "",
+                by_task,
+                "",
+            ]
         by_ade = tables.paired_ade_table(paired)
         if by_ade:
             lines += [

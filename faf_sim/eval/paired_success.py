@@ -98,6 +98,22 @@ def paired_by_ade(
     return out
 
 
+def paired_by_task(
+    a: Sequence[Mapping[str, Any]], b: Sequence[Mapping[str, Any]]
+) -> dict[str, dict[str, int]]:
+    """The discordant episodes of rows a and b task by task: task -> {episodes, only_a,
+    only_b} on the (task, seed) both have. Where does a lose what it loses overall: in one
+    task, or spread over all of them? Tasks without a common episode are left out."""
+    out = {}
+    for task in sorted({r["task"] for r in a} & {r["task"] for r in b}):
+        entry = paired_success(
+            [r for r in a if r["task"] == task], [r for r in b if r["task"] == task]
+        )
+        if entry["episodes"]:
+            out[task] = {k: entry[k] for k in ("episodes", "only_a", "only_b")}
+    return out
+
+
 def study_pairs(rows: Mapping[str, Mapping[str, Any]]) -> list[tuple[str, str]]:
     """The pairs of rows a reader of the study compares: every other row against the row that
     stands for FaF (else the Oracle's, else the first row), then the diffusion row against
@@ -113,13 +129,15 @@ def study_pairs(rows: Mapping[str, Mapping[str, Any]]) -> list[tuple[str, str]]:
 
 def paired_comparisons(rows: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
     """paired_success of each of study_pairs(rows) (rows: name -> merged report with its
-    episodes), with the rows' names as a and b; pairs without a common episode left out. A
-    pair of a generated flow's row against the Oracle's also holds `by_ade` (paired_by_ade)."""
+    episodes), with the rows' names as a and b and `by_task` (paired_by_task); pairs without a
+    common episode left out. A pair of a generated flow's row against the Oracle's also holds
+    `by_ade` (paired_by_ade)."""
     out = []
     for a, b in study_pairs(rows):
         entry = paired_success(rows[a]["episodes"], rows[b]["episodes"])
         if not entry["episodes"]:
             continue
+        entry["by_task"] = paired_by_task(rows[a]["episodes"], rows[b]["episodes"])
         if rows[b]["policy"] == "oracle" and rows[a]["policy"] != "oracle":
             by_ade = paired_by_ade(rows[a]["episodes"], rows[b]["episodes"])
             if by_ade:

@@ -309,6 +309,26 @@ def paired_ade_table(comparisons: Sequence[Mapping[str, Any]]) -> str | None:
     return markdown_table(header, body)
 
 
+def paired_task_table(
+    comparisons: Sequence[Mapping[str, Any]], task_order: Sequence[str]
+) -> str | None:
+    """The pairs' discordant episodes task by task (paired_success.paired_by_task): a line per
+    pair, a column per task, each cell 'A only : B only' ('-' where the rows share no episode
+    of the task); None if no pair has the split."""
+    with_split = [c for c in comparisons if c.get("by_task")]
+    if not with_split:
+        return None
+    tasks = [t for t in task_order if any(t in c["by_task"] for c in with_split)]
+    body = []
+    for c in with_split:
+        cells = []
+        for task in tasks:
+            g = c["by_task"].get(task)
+            cells.append(MISSING if g is None else f"{g['only_a']} : {g['only_b']}")
+        body.append([f"{c['a']} vs {c['b']}", *cells])
+    return markdown_table(["A vs B", *tasks], body)
+
+
 def paired_table(comparisons: Sequence[Mapping[str, Any]]) -> str:
     """The paired comparisons of rows (paired_success.paired_comparisons), a line per pair."""
     body = [
