@@ -104,11 +104,12 @@ def paired_by_task(
     """The discordant episodes of rows a and b task by task: task -> {episodes, only_a,
     only_b} on the (task, seed) both have. Where does a lose what it loses overall: in one
     task, or spread over all of them? Tasks without a common episode are left out."""
+    groups: dict[str, list[Mapping[str, Any]]] = {}
+    for record in a:
+        groups.setdefault(record["task"], []).append(record)
     out = {}
-    for task in sorted({r["task"] for r in a} & {r["task"] for r in b}):
-        entry = paired_success(
-            [r for r in a if r["task"] == task], [r for r in b if r["task"] == task]
-        )
+    for task in sorted(groups):  # as paired_by_ade: a's group against all of b
+        entry = paired_success(groups[task], b)
         if entry["episodes"]:
             out[task] = {k: entry[k] for k in ("episodes", "only_a", "only_b")}
     return out
