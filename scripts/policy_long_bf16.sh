@@ -17,6 +17,8 @@
 #   STAGE=train-flow bash scripts/policy_long_bf16.sh   # the flow-conditioned policy (~80 min at 2 threads)
 #   STAGE=flow-fp32 bash scripts/policy_long_bf16.sh    # it diverged at ~12,000: on from step 10,800 in float32
 #   STAGE=train-goal bash scripts/policy_long_bf16.sh   # DP-Goal (~110 min); train-lang: DP-Lang
+#   STOP=10800 STAGE=train-lang, then PRECISION=fp32 STAGE=train-lang: DP-Lang in bf16 to step
+#     10,800 and on in float32 to the stop, as DP-Goal and the flow policy went (their bf16 runs rose late)
 #   STAGE=flow-faf bash scripts/policy_long_bf16.sh     # Flow as Flow on the same demos (1800 steps, ~15 min)
 #   STAGE=flow-diffusion (flow-fm): the Track2Act-style diffusion (fm) flow run, the same way
 #   STAGE=report bash scripts/policy_long_bf16.sh       # the rows the trained runs allow, 13 x 20 episodes each (~25 min a row)
@@ -68,8 +70,8 @@ case $STAGE in
     fi
     train_long flow fp32 policy_flow_fp32
     ;;
-  train-goal) train_long goal ;;
-  train-lang) train_long lang ;;
+  train-goal) train_long goal "${PRECISION:-bf16}" ;;
+  train-lang) train_long lang "${PRECISION:-bf16}" ;;
   flow-faf | flow-fm | flow-diffusion)  # a Flow Generation run: the cpu preset, all 13 tasks
     method=${STAGE#flow-}
     faf-sim train-flow --method "$method" --data "$DATA" --preset cpu --zero-shot-tasks '' \
