@@ -1,5 +1,5 @@
 """The study scripts' diagnostics: contact_probe.py's stiffening, grasp_diagnosis.py's contact
-depth, video_strip.py's frame picks, end_state_table.py's summary."""
+depth, video_strip.py's frame picks, end_state_table.py's summary, bf16_probe.py's patches."""
 
 from __future__ import annotations
 
@@ -151,3 +151,36 @@ def test_end_state_table_counts_and_summarizes_the_failed_episodes_only(tmp_path
     path.write_text(json.dumps(report))
     with pytest.raises(SystemExit, match="no episode records an end_state"):
         table.episodes_of([path])
+
+
+def test_bf16_probe_keeps_its_part_in_float32_under_autocast(monkeypatch):
+    """scripts/bf16_probe.py: `norms` makes GroupNorm and LayerNorm return float32 under
+    bfloat16 autocast (the CPU's autocast returns bfloat16) with float32's values; `resnets`
+    makes a policy camera's ResNet-18 features float32."""
+    import torch
+    from run_helpers import load_script
+
+    from faf_sim.agents.policy import model
+
+    probe = load_script("bf16_probe")
+    for cls in (torch.nn.GroupNorm, torch.nn.LayerNorm):
+        monkeypatch.setattr(cls, "forward", cls.forward)  # restored after the test
+    monkeypatch.setattr(model.ImageEncoder, "forward", model.ImageEncoder.forward)
+    x = (3.0 + torch.randn(2, 32, 4, 4, generator=torch.Generator().manual_seed(0))).bfloat16()
+    gn, ln = torch.nn.GroupNorm(4, 32), torch.nn.LayerNorm(4)
+    with torch.autocast("cpu", dtype=torch.bfloat16):
+        assert gn(x).dtype == ln(x).dtype == torch.bfloat16
+    encoder = model.ImageEncoder(hidden=8, group_size=16, weights_path=None)
+    seen = []
+    encoder.net.register_forward_hook(lambda module, inputs, out: seen.append(out.dtype))
+    image = torch.rand(1, 3, 32, 32)
+    for part in (None, "resnets"):
+        if part:
+            probe.patch(part)
+        with torch.autocast("cpu", dtype=torch.bfloat16):
+            encoder(image)
+    assert seen == [torch.bfloat16, torch.float32]
+    probe.patch("norms")
+    with torch.autocast("cpu", dtype=torch.bfloat16):
+        assert gn(x).dtype == ln(x).dtype == torch.float32
+        assert torch.equal(gn(x), torch.nn.functional.group_norm(x.float(), 4, gn.weight, gn.bias))
