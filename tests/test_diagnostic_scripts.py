@@ -184,3 +184,39 @@ def test_bf16_probe_keeps_its_part_in_float32_under_autocast(monkeypatch):
     with torch.autocast("cpu", dtype=torch.bfloat16):
         assert gn(x).dtype == ln(x).dtype == torch.float32
         assert torch.equal(gn(x), torch.nn.functional.group_norm(x.float(), 4, gn.weight, gn.bias))
+
+
+def test_bf16_probe_conditioning_makes_the_adaln_conditioning_float32(monkeypatch):
+    """scripts/bf16_probe.py `conditioning`: under bfloat16 autocast a policy's context c and
+    every block's adaLN modulation come out float32 (bfloat16 without the patch)."""
+    from dataclasses import replace
+
+    import torch
+    from run_helpers import load_script
+
+    from faf_sim.agents.common import dit
+    from faf_sim.agents.policy import model
+    from faf_sim.agents.policy.benchmark import random_batch
+    from faf_sim.agents.policy.config import preset
+
+    probe = load_script("bf16_probe")
+    for owner, name in [
+        (model.ImageEncoder, "forward"),
+        (model.ChunkPolicy, "context"),
+        (model.TimestepEmbedder, "forward"),
+        (dit.DiTBlock, "modulation"),
+        (dit.FinalLayer, "modulation"),
+    ]:
+        monkeypatch.setattr(owner, name, getattr(owner, name))  # restored after the test
+    cfg = preset("tiny", "flow")
+    policy = model.ChunkPolicy(replace(cfg, model=replace(cfg.model, image_size=32)))
+    batch = random_batch(policy, torch.Generator().manual_seed(0))
+    dtypes = []
+    for part in (None, "conditioning"):
+        if part:
+            probe.patch(part)
+        with torch.autocast("cpu", dtype=torch.bfloat16):
+            c = policy.context(batch)
+            modulations = policy.trunk.modulations(c[:, None])
+        dtypes.append({c.dtype} | {m.dtype for m in modulations})
+    assert dtypes == [{torch.bfloat16}, {torch.float32}]
