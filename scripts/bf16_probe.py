@@ -2,7 +2,7 @@
 makes a long bf16 policy run break late? (results/closed_loop/long_bf16/: both 20,000-step bf16
 runs rose from step ~10,000-11,500; a float32 replay from the same state did not.)
 
-    python scripts/bf16_probe.py --fp32 norms|resnets|conditioning -- \
+    python scripts/bf16_probe.py --fp32 norms|resnets|conditioning|trunk -- \
         train-policy ... --precision bf16
 
 `norms`: GroupNorm and LayerNorm take float32 input and return float32, as CUDA's autocast
@@ -12,7 +12,9 @@ projections and the DiT trunk stay under autocast. `conditioning`: everything th
 adaLN conditioning c and its modulations runs in float32 (the cameras' projections after
 their bfloat16 ResNet-18s, the state, flow, goal or word encoder, the time embedding, the sum,
 and every block's adaLN linear); the ResNet-18 bodies and the DiT's token path (attention,
-MLP) stay bfloat16. A probe, not a training option: the patch lives in this process only.
+MLP) stay bfloat16. `trunk`: the DiT (its token path and its adaLN modulations) runs in
+float32 on the bfloat16 conditioning; the encoders stay under autocast. A probe, not a
+training option: the patch lives in this process only.
 """
 
 from __future__ import annotations
@@ -45,12 +47,16 @@ def _image_encoder_forward(self, image):
 
 
 def _float32(forward):
-    """`forward` with autocast off and its tensor arguments cast to float32."""
+    """`forward` with autocast off and its floating-point tensor arguments cast to float32."""
 
-    def wrapped(self, *args):
-        args = [a.float() if torch.is_tensor(a) and a.is_floating_point() else a for a in args]
+    def cast(a):
+        return a.float() if torch.is_tensor(a) and a.is_floating_point() else a
+
+    def wrapped(self, *args, **kwargs):
+        args = [cast(a) for a in args]
+        kwargs = {k: cast(a) for k, a in kwargs.items()}
         with torch.autocast("cpu", enabled=False):
-            return forward(self, *args)
+            return forward(self, *args, **kwargs)
 
     return wrapped
 
@@ -88,6 +94,8 @@ def patch(part: str) -> None:
         nn.LayerNorm.forward = _layer_norm
     elif part == "resnets":
         model.ImageEncoder.forward = _image_encoder_forward
+    elif part == "trunk":
+        dit.DiT.forward = _float32(dit.DiT.forward)
     else:
         model.ImageEncoder.forward = _projection_in_float32
         model.ChunkPolicy.context = _context_in_float32
@@ -98,7 +106,8 @@ def patch(part: str) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--fp32", choices=("norms", "resnets", "conditioning"), required=True)
+    parts = ("norms", "resnets", "conditioning", "trunk")
+    parser.add_argument("--fp32", choices=parts, required=True)
     parser.add_argument("cli", nargs=argparse.REMAINDER, help="-- then faf-sim's arguments")
     args = parser.parse_args()
     cli = args.cli[1:] if args.cli[:1] == ["--"] else args.cli

@@ -220,3 +220,25 @@ def test_bf16_probe_conditioning_makes_the_adaln_conditioning_float32(monkeypatc
             modulations = policy.trunk.modulations(c[:, None])
         dtypes.append({c.dtype} | {m.dtype for m in modulations})
     assert dtypes == [{torch.bfloat16}, {torch.float32}]
+
+
+def test_bf16_probe_trunk_runs_the_dit_in_float32(monkeypatch):
+    """scripts/bf16_probe.py `trunk`: under bfloat16 autocast the DiT's output (the velocity)
+    is float32 (bfloat16 without the patch)."""
+    import torch
+    from run_helpers import load_script
+
+    from faf_sim.agents.common import dit
+
+    probe = load_script("bf16_probe")
+    monkeypatch.setattr(dit.DiT, "forward", dit.DiT.forward)  # restored after the test
+    trunk = dit.DiT(in_dim=4, out_dim=4, hidden=32, depth=1, heads=2, max_positions=3)
+    torch.nn.init.normal_(trunk.final.linear.weight)  # zero-initialized: make the output depend
+    tokens, cond = torch.randn(2, 3, 4), torch.randn(2, 32)
+    dtypes = []
+    for part in (None, "trunk"):
+        if part:
+            probe.patch(part)
+        with torch.autocast("cpu", dtype=torch.bfloat16):
+            dtypes.append(trunk(tokens, cond, positions=torch.arange(3)).dtype)
+    assert dtypes == [torch.bfloat16, torch.float32]
