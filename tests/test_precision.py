@@ -11,14 +11,17 @@ import pytest
 import torch
 
 from faf_sim.agents.common.checkpoint import CHECKPOINT_NAME
-from faf_sim.agents.common.train_config import BF16_MIN_IMAGE_PX, TrainConfig
+from faf_sim.agents.common.train import forward_precision, in_precision
+from faf_sim.agents.common.train_config import BF16_MIN_IMAGE_PX, PRECISIONS, TrainConfig
 from faf_sim.agents.flow.config import preset as flow_preset
 from faf_sim.agents.flow.synthetic_data import write_task_file
 from faf_sim.agents.flow.training import train_flow
+from faf_sim.agents.policy.actions import ACTION_DIM
 from faf_sim.agents.policy.actor import load_policy
 from faf_sim.agents.policy.benchmark import random_batch
 from faf_sim.agents.policy.config import load_config
 from faf_sim.agents.policy.config import preset as policy_preset
+from faf_sim.agents.policy.model import ChunkPolicy
 from faf_sim.agents.policy.training import train_policy
 from faf_sim.cli import main
 
@@ -41,7 +44,7 @@ def _policy_cfg(precision: str, steps: int = 3):
 
 
 def test_an_unknown_precision_and_bf16_below_its_image_size_are_refused_by_name():
-    with pytest.raises(ValueError, match="precision 'fp16'.*fp32, bf16"):
+    with pytest.raises(ValueError, match="precision 'fp16'.*fp32, bf16, bf16-encoders"):
         TrainConfig(precision="fp16")
     assert TrainConfig().precision == "fp32"  # runs from before the option read as float32
     for cfg in (policy_preset("tiny", "flow"), flow_preset("tiny")):  # 16 px
@@ -67,7 +70,7 @@ def test_bf16_weight_gradients_of_a_stride_2_convolution_repeat_from_2x2_maps_on
 
 def test_bf16_changes_the_arithmetic_keeps_float32_weights_and_resumes_exactly(data, tmp_path):
     runs = {}
-    for precision in ("fp32", "bf16"):
+    for precision in PRECISIONS:
         summary = train_policy(_policy_cfg(precision), data, tmp_path / precision, progress=False)
         assert summary["step"] == 3 and np.isfinite(summary["loss"])
         runs[precision] = torch.load(tmp_path / precision / CHECKPOINT_NAME, weights_only=False)
@@ -76,12 +79,9 @@ def test_bf16_changes_the_arithmetic_keeps_float32_weights_and_resumes_exactly(d
         if value.dtype.is_floating_point:
             assert value.dtype == runs["bf16"]["ema"][key].dtype == torch.float32, key
     # the same seed and batches: only the forward pass's rounding tells the two runs apart
-    differ = [
-        k
-        for k in runs["fp32"]["model"]
-        if not torch.equal(runs["fp32"]["model"][k], runs["bf16"]["model"][k])
-    ]
-    assert differ
+    for a, b in [("fp32", "bf16"), ("fp32", "bf16-encoders"), ("bf16", "bf16-encoders")]:
+        weights = runs[a]["model"]
+        assert any(not torch.equal(weights[k], runs[b]["model"][k]) for k in weights), (a, b)
     # exact resume holds under autocast too
     train_policy(_policy_cfg("bf16"), data, tmp_path / "resumed", stop_after=2, progress=False)
     train_policy(_policy_cfg("bf16"), data, tmp_path / "resumed", progress=False)
@@ -95,6 +95,42 @@ def test_bf16_changes_the_arithmetic_keeps_float32_weights_and_resumes_exactly(d
         train_policy(lr, data, tmp_path / "bf16", progress=False)
 
 
+def test_bf16_encoders_runs_the_encoders_in_bfloat16_and_the_trunk_in_float32():
+    """Under `bf16-encoders` a camera's features come out bfloat16 and the DiT's velocity
+    float32; under `bf16` both bfloat16; under fp32 both float32."""
+    cfg = _policy_cfg("fp32")
+    seen = {}
+    for precision in PRECISIONS:
+        torch.manual_seed(0)
+        model = in_precision(ChunkPolicy(cfg).train(), precision)
+        dtypes = []
+        model.image_encoders["hand_camera"].register_forward_hook(
+            lambda module, inputs, out, dtypes=dtypes: dtypes.append(out.dtype)
+        )
+        model.trunk.register_forward_hook(
+            lambda module, inputs, out, dtypes=dtypes: dtypes.append(out.dtype)
+        )
+        batch = random_batch(model, torch.Generator().manual_seed(0))
+        batch["goal"] = torch.rand(1, 3, cfg.model.image_size, cfg.model.image_size)
+        batch["actions"] = torch.zeros(1, cfg.chunk, ACTION_DIM)
+        with forward_precision("cpu", precision):
+            model.loss(batch)
+        seen[precision] = dtypes
+    bf16, fp32 = torch.bfloat16, torch.float32
+    assert seen == {"fp32": [fp32, fp32], "bf16": [bf16, bf16], "bf16-encoders": [bf16, fp32]}
+
+
+def test_the_cli_offers_every_precision():
+    import argparse
+
+    from faf_sim.commands.training_args import add_training_arguments
+
+    parser = argparse.ArgumentParser()
+    add_training_arguments(parser, snapshot_help="")
+    (action,) = [a for a in parser._actions if a.dest == "precision"]
+    assert tuple(action.choices) == PRECISIONS
+
+
 def test_a_bf16_policy_run_predicts_float32_chunks(data, tmp_path):
     train_policy(_policy_cfg("bf16", steps=2), data, tmp_path / "run", progress=False)
     model, cfg = load_policy(tmp_path / "run")
@@ -105,13 +141,14 @@ def test_a_bf16_policy_run_predicts_float32_chunks(data, tmp_path):
     assert chunk.dtype == torch.float32 and torch.isfinite(chunk).all()
 
 
-def test_a_flow_model_trains_under_bf16(tmp_path):
+@pytest.mark.parametrize("precision", ["bf16", "bf16-encoders"])
+def test_a_flow_model_trains_under_bf16(tmp_path, precision):
     data = tmp_path / "flow_data"
     data.mkdir()
     write_task_file(data / "BinPicking.hdf5", "BinPicking", 10, R_PX)
     cfg = flow_preset("tiny")
     cfg = replace(cfg, model=replace(cfg.model, image_size=BF16_MIN_IMAGE_PX))
-    cfg = replace(cfg, train=replace(cfg.train, steps=2, log_every=1, precision="bf16"))
+    cfg = replace(cfg, train=replace(cfg.train, steps=2, log_every=1, precision=precision))
     cfg = replace(cfg, data=replace(cfg.data, zero_shot_tasks=()))
     summary = train_flow(cfg, data, tmp_path / "run", progress=False)
     assert summary["step"] == 2 and np.isfinite(summary["loss"])
@@ -152,16 +189,19 @@ def test_a_cli_resume_keeps_the_runs_precision_unless_given(data, tmp_path, caps
     ]
 
 
-def test_bench_train_prints_both_precisions_step_times(capsys):
+def test_bench_train_prints_every_precisions_step_time(capsys):
     args = ["bench-train", "--preset", "tiny", "--image-size", "32", "--cond", "goal"]
     assert main(args + ["--batch-size", "4", "--repeats", "1", "--warmup", "0"]) == 0
     line = json.loads(capsys.readouterr().out)
     assert line["fp32_step_s"] > 0 and line["bf16_step_s"] > 0 and line["image_px"] == 32
-    assert line["bf16_over_fp32"] == pytest.approx(line["bf16_step_s"] / line["fp32_step_s"], 0.05)
+    for p in ("bf16", "bf16_encoders"):
+        assert line[f"{p}_over_fp32"] == pytest.approx(
+            line[f"{p}_step_s"] / line["fp32_step_s"], 0.05
+        )
     assert line["batch"] == 4 and line["cond"] == "goal"
     assert line["cpu_avx512_bf16"] in (True, False)
     # the tiny preset's 100 steps at the faster precision
-    fastest = min(line["fp32_step_s"], line["bf16_step_s"])
+    fastest = min(line[f"{p}_step_s"] for p in ("fp32", "bf16", "bf16_encoders"))
     assert line["preset_steps"] == 100 and line["device"] == "cpu"
     assert line["hours_for_preset_steps"] == pytest.approx(fastest * 100 / 3600, rel=0.05, abs=2e-3)
     assert "max_memory_allocated_gib" not in line  # a GPU's figure

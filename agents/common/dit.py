@@ -138,6 +138,13 @@ class DiT(nn.Module):
     the Track2Act-style baseline, whose tokens are an unordered set of points).
     """
 
+    # Under autocast, run the trunk in float32 on float32 copies of its inputs (TrainConfig's
+    # precision "bf16-encoders" sets it: agents/common/train.py's in_precision). Trained under
+    # bfloat16 autocast throughout, the policy's trunk broke late in long runs; with the trunk
+    # alone in float32 a replay of the same state and batches did not
+    # (results/closed_loop/long_bf16/). No effect without autocast.
+    float32_under_autocast = False
+
     def __init__(self, in_dim, out_dim, hidden, depth, heads, mlp_ratio=4.0, max_positions=None):
         super().__init__()
         self.depth = depth
@@ -181,6 +188,15 @@ class DiT(nn.Module):
         """tokens (B, L, in_dim); cond (B, L, d) or (B, d), or in its place `modulations`
         (`self.modulations(cond)` with cond (B, L|1, d)); positions (L,) long step indices;
         mask (L, L_total) bool (True = may attend) or None (full attention over L_total)."""
+        if self.float32_under_autocast and torch.is_autocast_enabled(tokens.device.type):
+            with torch.autocast(tokens.device.type, enabled=False):
+                if modulations is not None:
+                    modulations = [m.float() for m in modulations]
+                cond = None if cond is None else cond.float()
+                return self._forward(tokens.float(), cond, positions, mask, cache, modulations)
+        return self._forward(tokens, cond, positions, mask, cache, modulations)
+
+    def _forward(self, tokens, cond, positions, mask, cache, modulations):
         x = self.in_proj(tokens)  # (B, L, d)
         if self.pos_embed is not None:
             if positions is None:

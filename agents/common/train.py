@@ -38,8 +38,9 @@ from .checkpoint import (
 )
 from .data_record import TRAIN_DATA_NAME, check_same_data, write_record
 from .device import peak_memory
+from .dit import DiT
 from .divergence import DEFAULT_FACTOR, DivergenceGuard, TrainingDiverged
-from .train_config import build_dataclass
+from .train_config import BF16_PRECISIONS, build_dataclass
 
 # precision: the arithmetic of the row's steps (a resume may change it); logs from before it
 # have no such column
@@ -72,15 +73,21 @@ class EMA:
 
 
 def in_precision(model: torch.nn.Module, precision: str) -> torch.nn.Module:
-    """`model` laid out for training in `precision` (TrainConfig.precision): for bf16 its 4D
-    weights channels-last, the layout oneDNN's bfloat16 convolutions take; else as it is."""
-    return model.to(memory_format=torch.channels_last) if precision == "bf16" else model
+    """`model` set up for training in `precision` (TrainConfig.precision): under bf16 and
+    bf16-encoders its 4D weights channels-last, the layout oneDNN's bfloat16 convolutions take;
+    under bf16-encoders its DiT trunks in float32; for fp32 as it is."""
+    if precision not in BF16_PRECISIONS:
+        return model
+    for module in model.modules():
+        if isinstance(module, DiT):
+            module.float32_under_autocast = precision == "bf16-encoders"
+    return model.to(memory_format=torch.channels_last)
 
 
 def forward_precision(device_type: str, precision: str):
-    """The context a forward pass in `precision` runs in: bfloat16 autocast for bf16 (the
-    weights stay float32, so no loss scaling), a no-op for fp32."""
-    return torch.autocast(device_type, dtype=torch.bfloat16, enabled=precision == "bf16")
+    """The context a forward pass in `precision` runs in: bfloat16 autocast for bf16 and
+    bf16-encoders (the weights stay float32, so no loss scaling), a no-op for fp32."""
+    return torch.autocast(device_type, dtype=torch.bfloat16, enabled=precision in BF16_PRECISIONS)
 
 
 def _distributed() -> tuple[int, int, int]:

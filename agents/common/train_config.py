@@ -9,7 +9,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, fields
 
-PRECISIONS = ("fp32", "bf16")
+PRECISIONS = ("fp32", "bf16", "bf16-encoders")
+BF16_PRECISIONS = ("bf16", "bf16-encoders")  # the ones under bfloat16 autocast
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,11 @@ class TrainConfig:
     # convolutions' weights in channels-last order, the layout oneDNN's bfloat16 kernels take.
     # On a CPU with AVX512-BF16 a cpu-preset policy step takes about 0.67 of fp32's time
     # (results/precision/); on one without, bfloat16 is emulated and slower. On a GPU it is
-    # the usual mixed precision. Inference (eval, eval-flow) runs float32 either way.
+    # the usual mixed precision. Both 20,000-step bf16 policy runs broke late (from step
+    # ~10,000-11,500, results/closed_loop/long_bf16/). "bf16-encoders": the same, but the DiT
+    # trunk runs in float32 (DiT.float32_under_autocast); its bfloat16 was what broke them, and
+    # the step takes ~0.8 of fp32's time instead of 0.67. Inference (eval, eval-flow) runs
+    # float32 whatever the training ran.
     precision: str = "fp32"
 
     def __post_init__(self):
@@ -61,9 +66,10 @@ BF16_MIN_IMAGE_PX = 32
 def check_precision(train: TrainConfig, image_size: int) -> None:
     """ValueError for bfloat16 training of a model whose images are smaller than
     BF16_MIN_IMAGE_PX."""
-    if train.precision == "bf16" and image_size < BF16_MIN_IMAGE_PX:
+    if train.precision in BF16_PRECISIONS and image_size < BF16_MIN_IMAGE_PX:
         raise ValueError(
-            f"precision bf16 needs images of at least {BF16_MIN_IMAGE_PX} px, not {image_size}: "
+            f"precision {train.precision} needs images of at least {BF16_MIN_IMAGE_PX} px, "
+            f"not {image_size}: "
             "on the CPU the bfloat16 gradient of ResNet-18's layer4 over a 1x1 map is NaN or "
             "changes from run to run; train this size in fp32"
         )

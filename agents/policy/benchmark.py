@@ -1,7 +1,8 @@
 """Speed of the policy. Inference at batch 1: ms per call (a chunk: the observation encoded
 once, then `ode_steps` trunk calls), beside Flow as Flow's ms per flow in the same process as
-the baseline. Training: s per optimizer step in float32 and in bfloat16 autocast, alternating
-(the machines are shared and noisy: compare within one run)."""
+the baseline. Training: s per optimizer step in each precision (float32, bfloat16 autocast,
+and bfloat16 with the trunk in float32), alternating (the machines are shared and noisy:
+compare within one run)."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import torch
 
 from ..common.device import peak_memory, synchronize
 from ..common.train import forward_precision, in_precision
-from ..common.train_config import check_precision
+from ..common.train_config import PRECISIONS, check_precision
 from .actions import ACTION_DIM
 from .config import preset
 from .dataset import MAX_WORDS
@@ -119,10 +120,11 @@ def train_step_benchmark(
     device: str = "cpu",
 ) -> dict:
     """Seconds per optimizer step (forward, backward, clipping, fused AdamW) of the preset's
-    policy at its batch on `device`, in float32 and under bfloat16 autocast
-    (TrainConfig.precision, as agents/common/train.py runs it), the two alternating step by
-    step so that both see the same load: `{"fp32_step_s", "bf16_step_s", "bf16_over_fp32",
-    "hours_for_preset_steps", ...}`, medians; on a GPU also the peak memory of both models."""
+    policy at its batch on `device` in each TrainConfig.precision (float32, bfloat16 autocast,
+    and bfloat16 autocast with the DiT trunk in float32, as agents/common/train.py runs them),
+    alternating step by step so that all see the same load: `{"fp32_step_s", "bf16_step_s",
+    "bf16_encoders_step_s", "bf16_over_fp32", "bf16_encoders_over_fp32",
+    "hours_for_preset_steps", ...}`, medians; on a GPU also the peak memory of all models."""
     cfg = preset(preset_name, cond)
     cfg = replace(cfg, tasks=("ReachTarget",), data_image_size=512, vocabulary=("a", "b"))
     if image_size:
@@ -131,7 +133,7 @@ def train_step_benchmark(
     device = torch.device(device)
     batch = _to(training_batch(cfg, batch_size, torch.Generator().manual_seed(0)), device)
     steps = {}
-    for precision in ("fp32", "bf16"):
+    for precision in PRECISIONS:
         check_precision(replace(cfg.train, precision=precision), cfg.model.image_size)
         torch.manual_seed(0)
         # as the training loop has it
@@ -156,14 +158,13 @@ def train_step_benchmark(
             synchronize(device)
             if i >= warmup:
                 times[precision].append(time.perf_counter() - start)
-    fp32, bf16 = (statistics.median(times[p]) for p in ("fp32", "bf16"))
+    median = {p.replace("-", "_"): statistics.median(times[p]) for p in PRECISIONS}
     return {
-        "fp32_step_s": fp32,
-        "bf16_step_s": bf16,
-        "bf16_over_fp32": bf16 / fp32,
-        # the preset's whole schedule at the faster precision: what a full run would take here
+        **{f"{p}_step_s": s for p, s in median.items()},
+        **{f"{p}_over_fp32": s / median["fp32"] for p, s in median.items() if p != "fp32"},
+        # the preset's whole schedule at the fastest precision: what a full run would take here
         "preset_steps": cfg.train.steps,
-        "hours_for_preset_steps": min(fp32, bf16) * cfg.train.steps / 3600,
+        "hours_for_preset_steps": min(median.values()) * cfg.train.steps / 3600,
         "cond": cond,
         "batch": batch_size,
         "image_px": cfg.model.image_size,

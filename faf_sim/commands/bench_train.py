@@ -1,4 +1,5 @@
-"""`faf-sim bench-train`: s per policy training step in float32 and in bfloat16 autocast."""
+"""`faf-sim bench-train`: s per policy training step in float32, in bfloat16 autocast, and in
+bfloat16 autocast with the DiT trunk in float32 (train --precision bf16-encoders)."""
 
 from __future__ import annotations
 
@@ -11,11 +12,12 @@ from faf_sim.commands.errors import UserError, check_device, non_negative_int, p
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "bench-train",
-        help="training speed of the policy, float32 against bfloat16 (train --precision)",
-        description='Prints one JSON line {"fp32_step_s", "bf16_step_s", "bf16_over_fp32", ...}: '
-        "median seconds per optimizer step of the preset's policy at its batch (random data), "
-        "the two precisions alternating step by step, and whether this CPU has AVX512-BF16 "
-        "(without it bfloat16 is emulated: --precision bf16 is then slower).",
+        help="training speed of the policy in each --precision (fp32, bf16, bf16-encoders)",
+        description='Prints one JSON line {"fp32_step_s", "bf16_step_s", "bf16_encoders_step_s", '
+        '"bf16_over_fp32", "bf16_encoders_over_fp32", ...}: median seconds per optimizer step '
+        "of the preset's policy at its batch (random data), the precisions alternating step by "
+        "step, and whether this CPU has AVX512-BF16 (without it bfloat16 is emulated: "
+        "--precision bf16 is then slower).",
     )
     p.add_argument("--preset", choices=("cpu", "paper", "tiny"), default="cpu", help="tiny: tests")
     p.add_argument("--cond", choices=("flow", "goal", "lang"), default="flow")

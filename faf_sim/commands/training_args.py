@@ -45,13 +45,15 @@ def add_training_arguments(p: argparse.ArgumentParser, snapshot_help: str) -> No
     p.add_argument("--num-workers", type=non_negative_int, default=None)
     p.add_argument(
         "--precision",
-        choices=("fp32", "bf16"),
+        choices=("fp32", "bf16", "bf16-encoders"),
         default=None,
         help="forward-pass arithmetic (default: the preset's fp32); bf16: bfloat16 autocast "
         "with float32 weights, about 0.67 of fp32's step time on a CPU with AVX512-BF16 "
-        "(lscpu: avx512_bf16) or a GPU, slower on a CPU without; eval runs float32 either "
-        "way. Given on a resume, the run goes on in this arithmetic (e.g. fp32 after a bf16 "
-        "run diverged; loss.csv's precision column says which)",
+        "(lscpu: avx512_bf16) or a GPU, slower on a CPU without, and long policy runs broke "
+        "late in it; bf16-encoders: the same with the DiT trunk in float32, which kept a long "
+        "run from breaking, about 0.8 of fp32's step time; eval runs float32 whatever the "
+        "training ran. Given on a resume, the run goes on in this arithmetic (e.g. fp32 after "
+        "a bf16 run diverged; loss.csv's precision column says which)",
     )
     p.add_argument(
         "--resnet-weights",
