@@ -20,10 +20,13 @@ from faf_sim.cli import main
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 LONG_BF16 = RESULTS / "closed_loop" / "long_bf16" / "run"
-# the bf16 flow policy, and its replay from the step-10,800 snapshot: where the guard stops them
+# the bf16 flow policy, its replay from the step-10,800 snapshot, and the replay with its norms
+# in float32 (scripts/bf16_probe.py; the guard stopped it as it trained): where the guard stops
+# them. The other probes were stopped by hand as they rose, before the guard would.
 DIVERGED = {
     LONG_BF16 / "policy_flow" / LOSS_LOG_NAME: 11980,
     LONG_BF16 / "bf16_from10800" / LOSS_LOG_NAME: 12350,
+    LONG_BF16 / "probe_fp32_norms" / LOSS_LOG_NAME: 11980,
 }
 
 
