@@ -25,6 +25,7 @@ import sys
 import torch
 import torch.nn.functional as F
 from torch import nn
+from torchvision.models.resnet import ResNet
 
 
 def _group_norm(self, x):
@@ -35,15 +36,6 @@ def _group_norm(self, x):
 def _layer_norm(self, x):
     with torch.autocast(x.device.type, enabled=False):
         return F.layer_norm(x.float(), self.normalized_shape, self.weight, self.bias, self.eps)
-
-
-def _image_encoder_forward(self, image):
-    x = (image - self.mean) / self.std
-    if self.net.conv1.weight.is_contiguous(memory_format=torch.channels_last):
-        x = x.contiguous(memory_format=torch.channels_last)
-    with torch.autocast(x.device.type, enabled=False):
-        features = self.net(x.float())
-    return self.proj(features)
 
 
 def _float32(forward):
@@ -92,9 +84,9 @@ def patch(part: str) -> None:
     if part == "norms":
         nn.GroupNorm.forward = _group_norm
         nn.LayerNorm.forward = _layer_norm
-    elif part == "resnets":
-        model.ImageEncoder.forward = _image_encoder_forward
-    elif part == "trunk":
+    elif part == "resnets":  # the cameras' ResNet-18s (torchvision's class; train-policy only)
+        ResNet.forward = _float32(ResNet.forward)
+    elif part == "trunk":  # as --precision bf16-encoders runs it (the same losses)
         dit.DiT.forward = _float32(dit.DiT.forward)
     else:
         model.ImageEncoder.forward = _projection_in_float32

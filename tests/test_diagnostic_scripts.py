@@ -165,7 +165,9 @@ def test_bf16_probe_keeps_its_part_in_float32_under_autocast(monkeypatch):
     probe = load_script("bf16_probe")
     for cls in (torch.nn.GroupNorm, torch.nn.LayerNorm):
         monkeypatch.setattr(cls, "forward", cls.forward)  # restored after the test
-    monkeypatch.setattr(model.ImageEncoder, "forward", model.ImageEncoder.forward)
+    from torchvision.models.resnet import ResNet
+
+    monkeypatch.setattr(ResNet, "forward", ResNet.forward)
     x = (3.0 + torch.randn(2, 32, 4, 4, generator=torch.Generator().manual_seed(0))).bfloat16()
     gn, ln = torch.nn.GroupNorm(4, 32), torch.nn.LayerNorm(4)
     with torch.autocast("cpu", dtype=torch.bfloat16):
