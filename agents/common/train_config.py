@@ -45,7 +45,7 @@ class TrainConfig:
     # the usual mixed precision. Both 20,000-step bf16 policy runs broke late (from step
     # ~10,000-11,500, results/closed_loop/long_bf16/). "bf16-encoders": the same, but the DiT
     # trunk runs in float32 (DiT.float32_under_autocast); its bfloat16 was what broke them, and
-    # the step takes ~0.8 of fp32's time instead of 0.67. Inference (eval, eval-flow) runs
+    # the step takes ~0.75 of fp32's time instead of 0.67. Inference (eval, eval-flow) runs
     # float32 whatever the training ran.
     precision: str = "fp32"
 

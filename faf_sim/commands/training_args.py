@@ -51,7 +51,7 @@ def add_training_arguments(p: argparse.ArgumentParser, snapshot_help: str) -> No
         "with float32 weights, about 0.67 of fp32's step time on a CPU with AVX512-BF16 "
         "(lscpu: avx512_bf16) or a GPU, slower on a CPU without, and long policy runs broke "
         "late in it; bf16-encoders: the same with the DiT trunk in float32, which kept a long "
-        "run from breaking, about 0.8 of fp32's step time; eval runs float32 whatever the "
+        "run from breaking, about 0.75 of fp32's step time; eval runs float32 whatever the "
         "training ran. Given on a resume, the run goes on in this arithmetic (e.g. fp32 after "
         "a bf16 run diverged; loss.csv's precision column says which)",
     )
