@@ -14,6 +14,8 @@
 # (lscpu: avx512_bf16 or amx_bf16; GPUs) if its Oracle succeeds in no fewer than 5 episodes
 # below float32's of the 65 and the paired exact McNemar test does not find it worse
 # (p >= 0.05); the presets keep fp32 either way (a CPU without bfloat16 emulates it).
+# bf16-encoders (the DiT trunk in float32, added after bf16's long runs diverged) is trained
+# and scored the same way, by the same rule against the same float32 run.
 #
 #   bash scripts/policy_precision.sh                # all of it (~60 min on a 2-core machine)
 #   STAGE=bench bash scripts/policy_precision.sh    # only the step times (bench-train)
@@ -31,6 +33,7 @@ THREADS=${THREADS:-2}
 WORKERS=${WORKERS:-2}
 EVAL_THREADS=${EVAL_THREADS:-1}         # torch threads per eval worker: episodes replay at one count
 VALID_EPISODES=${VALID_EPISODES:-5}     # per task and row, seeds 2000..
+PRECISIONS="fp32 bf16 bf16-encoders"    # the trainings, evals and table rows; fp32 first
 
 mkdir -p "$OUT/episodes"
 
@@ -72,7 +75,7 @@ PY
 fi
 
 if [[ $STAGE == all || $STAGE == train ]]; then
-  for precision in fp32 bf16; do
+  for precision in $PRECISIONS; do
     faf-sim train-policy --cond flow --data "$DATA" --preset cpu --precision "$precision" \
       --out "$RUNS/precision/$precision" --threads "$THREADS" --no-progress
   done
@@ -82,7 +85,7 @@ source scripts/study_eval.sh
 TASKS=$BENCHMARK_TASKS
 
 if [[ $STAGE == all || $STAGE == eval ]]; then  # the decision: validation seeds only
-  for precision in fp32 bf16; do
+  for precision in $PRECISIONS; do
     for t in $TASKS; do
       eval_row oracle "$precision@step1800" "$RUNS/precision/$precision" 2000 "$VALID_EPISODES" "$t"
     done
@@ -90,10 +93,11 @@ if [[ $STAGE == all || $STAGE == eval ]]; then  # the decision: validation seeds
 fi
 
 if [[ $STAGE == all || $STAGE == table ]]; then  # paired on the same episodes
-  faf-sim eval-table "$OUT"/episodes/fp32@step1800_*.json "$OUT"/episodes/bf16@step1800_*.json \
-    --json "$OUT/validation.json"
+  reports=()  # float32's first: the row every other is paired against
+  for precision in $PRECISIONS; do reports+=("$OUT"/episodes/"$precision"@step1800_*.json); done
+  faf-sim eval-table "${reports[@]}" --json "$OUT/validation.json"
   mkdir -p "$OUT/run"
-  for precision in fp32 bf16; do  # the runs' records, not their checkpoints
+  for precision in $PRECISIONS; do  # the runs' records, not their checkpoints
     mkdir -p "$OUT/run/$precision"
     cp "$RUNS/precision/$precision"/{config.json,loss.csv,train_data.json} "$OUT/run/$precision/"
   done
