@@ -6,9 +6,10 @@
 # cpu preset's 1800 steps see each demo sample about twice, the 14400-step run that reached 47%
 # took 7 CPU-hours. `train-policy --precision bf16` (TrainConfig.precision) runs the forward
 # pass under bfloat16 autocast with float32 weights and channels-last convolutions. This
-# measures its step time against float32 (`faf-sim bench-train`, the two alternating in one
-# process) and trains the flow policy of the cpu preset both ways on the same demos (seed 0,
-# 1800 steps), then scores each Oracle on the validation seeds 2000+, paired on the episodes.
+# measures its step time against float32 (`faf-sim bench-train`, every precision alternating
+# in one process; STAGE=timing's whole steps: fp32 and bf16) and trains the flow policy of the
+# cpu preset in each of $PRECISIONS on the same demos (seed 0, 1800 steps), then scores each
+# Oracle on the validation seeds 2000+, paired on the episodes with float32's.
 #
 # The rule was fixed before scoring: bf16 is the advice for machines with bfloat16 arithmetic
 # (lscpu: avx512_bf16 or amx_bf16; GPUs) if its Oracle succeeds in no fewer than 5 episodes
@@ -17,7 +18,7 @@
 # bf16-encoders (the DiT trunk in float32, added after bf16's long runs diverged) is trained
 # and scored the same way, by the same rule against the same float32 run.
 #
-#   bash scripts/policy_precision.sh                # all of it (~60 min on a 2-core machine)
+#   bash scripts/policy_precision.sh                # all of it (~85 min on a 2-core machine)
 #   STAGE=bench bash scripts/policy_precision.sh    # only the step times (bench-train)
 #   STAGE=timing bash scripts/policy_precision.sh   # whole training steps, alternating (~8 min)
 #
