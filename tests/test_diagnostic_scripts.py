@@ -1,5 +1,6 @@
 """The study scripts' diagnostics: contact_probe.py's stiffening, grasp_diagnosis.py's contact
-depth, video_strip.py's frame picks, end_state_table.py's summary, bf16_probe.py's patches."""
+depth, video_strip.py's frame picks, end_state_table.py's summary, bf16_probe.py's patches,
+flow_error_steps.py's scores."""
 
 from __future__ import annotations
 
@@ -151,6 +152,43 @@ def test_end_state_table_counts_and_summarizes_the_failed_episodes_only(tmp_path
     path.write_text(json.dumps(report))
     with pytest.raises(SystemExit, match="no episode records an end_state"):
         table.episodes_of([path])
+
+
+def test_flow_error_steps_scores_the_ee_points_step_by_step_as_the_evals_ade():
+    """scripts/flow_error_steps.py: a flow whose EE points land 12 px left of the reference
+    from step 1 on, and stop short, scores 0 then 12 px at each step, offset (-12, 0), the
+    motions of each; the other points do not count; the steps' mean is the eval's ADE."""
+    from run_helpers import load_script
+
+    from faf_sim.agents.flow.dataset import to_normalized
+    from faf_sim.agents.policy.actor import flow_ade_px
+
+    steps = load_script("flow_error_steps")
+    H, N = 8, 9  # the eval's metrics take the points as a square grid
+    rng = np.random.default_rng(0)
+    reference = np.tile(rng.uniform(50, 200, (1, N, 2)), (H, 1, 1))
+    reference[:, :, 0] += 10.0 * np.arange(H)[:, None]  # the EE points move right 70 px
+    is_ee = np.arange(N) < 3
+    flow = reference.copy()
+    flow[1:, :, 0] -= 12.0
+    flow[:, 3:] += 100.0  # far off, but not EE points
+    scores = steps.step_errors(flow, reference, is_ee)
+    assert np.allclose(scores["error_px"], [0.0] + [12.0] * (H - 1))
+    assert np.allclose(scores["offset_px"], [-12.0, 0.0])
+    assert np.isclose(scores["reference_motion_px"], 70.0)
+    assert np.isclose(scores["flow_motion_px"], 58.0)
+    assert np.allclose(scores["reference_end_px"], reference[-1, :3].mean(axis=0))
+    # at R = 256 px, the metric image's size, the eval's ADE is the steps' mean
+    ade = flow_ade_px(to_normalized(flow, 256.0), reference, is_ee, 256.0)
+    assert np.isclose(ade, np.mean(scores["error_px"]))
+    # the table splits each row's successes at the last step's error
+    far = {**scores, "flow_ade_px": ade, "success_faf": False, "success_oracle": True}
+    near = {**far, "error_px": [0.0] * H, "success_faf": True}
+    rows = steps.summary_rows({"OpenDrawer": [far, near, {"seed": 3}]}, split_px=10.0)
+    assert rows[0].endswith("| faf < 10 px | faf >= 10 px | oracle < 10 px | oracle >= 10 px |")
+    assert rows[2].startswith("| OpenDrawer | 2 |") and rows[2].endswith(
+        "| 1 / 1 | 0 / 1 | 1 / 1 | 1 / 1 |"
+    )
 
 
 def test_bf16_probe_keeps_its_part_in_float32_under_autocast(monkeypatch):
