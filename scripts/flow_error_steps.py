@@ -4,7 +4,7 @@ seed, goal and flow run), scored against the episode's reference flow over the e
 points, at each of its H steps, in px of a 256 px image:
 
 - `error_px[h]`: the mean distance of the EE points at step h (their mean over h is the eval's
-  `flow_ade_px`, which this checks);
+  `flow_ade_px`, recorded beside them);
 - `offset_px`: the mean signed offset (x right, y down) of the EE points at the last step,
   and `reference_end_px` where the reference puts them then (their mean);
 - `reference_motion_px` / `flow_motion_px`: how far the EE points move from step 0 to the
@@ -18,8 +18,9 @@ FaF's and the Oracle's rows), so that the flows of the episodes the Oracle solve
 not can be set beside those both solve. No env is stepped: a reset and a flow per episode.
 Beside the JSON, a Markdown table (`summary_rows`): per task, the flows' median errors and each
 joined row's successes among the episodes whose flow ends within `--split-px` of the reference
-(last step) and beyond it. `--png-seeds TASK:SEED,...` draws those episodes' flows (I, G, the
-reference, the generated flow; the EE points thick), one row each, into `--json`'s .png.
+(last step) and beyond it. `--png-seeds TASK:SEED,...` draws those episodes' EE tracks (I, G, the
+reference's in green and the generated flow's in red over I, and the same closer around the
+reference's end), one row each, into `--json`'s .png.
 
 python scripts/flow_error_steps.py --policy faf --policy-run RUN --flow-run FLOW \
     --tasks OpenDrawer --seeds 1000-1019 --goal-cache runs/goals \
