@@ -1,6 +1,6 @@
 """The study scripts' diagnostics: contact_probe.py's stiffening, grasp_diagnosis.py's contact
 depth, video_strip.py's frame picks, end_state_table.py's summary, bf16_probe.py's patches,
-flow_error_steps.py's scores."""
+flow_error_steps.py's scores, flow_shift_probe.py's shift."""
 
 from __future__ import annotations
 
@@ -189,6 +189,22 @@ def test_flow_error_steps_scores_the_ee_points_step_by_step_as_the_evals_ade():
     assert rows[2].startswith("| OpenDrawer | 2 |") and rows[2].endswith(
         "| 1 / 1 | 0 / 1 | 1 / 1 | 1 / 1 |"
     )
+
+
+def test_flow_shift_probe_moves_only_the_ee_points_after_step_0():
+    """scripts/flow_shift_probe.py: a 12 px (of 256) shift moves the EE points' x by 6 px of a
+    128 px flow at steps 1..H-1; step 0, their y and the other points stay; the input is kept."""
+    from run_helpers import load_script
+
+    probe = load_script("flow_shift_probe")
+    reference = np.random.default_rng(0).uniform(0, 128, (8, 4, 2))
+    is_ee = np.array([True, False, True, False])
+    out = probe.shifted(reference, is_ee, 12.0, 128.0)
+    delta = out - reference
+    assert np.allclose(delta[1:, is_ee, 0], 6.0)
+    assert np.allclose(delta[0], 0.0) and np.allclose(delta[:, ~is_ee], 0.0)
+    assert np.allclose(delta[..., 1], 0.0)
+    assert not np.shares_memory(out, reference)
 
 
 def test_bf16_probe_keeps_its_part_in_float32_under_autocast(monkeypatch):
