@@ -86,10 +86,13 @@ def overlay_row(first, goal, reference_px, flow_px, is_ee, title: str, zoom: int
 
 def body_yaw_deg(env, name: str | None) -> float | None:
     """The yaw [deg] of body `name` in `env` (None: no name, or no such body in this task)."""
-    if name is None or name not in {env.model.body(i).name for i in range(env.model.nbody)}:
+    import mujoco
+
+    body = -1 if name is None else mujoco.mj_name2id(env.model, mujoco.mjtObj.mjOBJ_BODY, name)
+    if body < 0:
         return None
-    w, x, y, z = env.data.xquat[env.model.body(name).id]
-    return float(np.degrees(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))))
+    mat = env.data.xmat[body].reshape(3, 3)
+    return float(np.degrees(np.arctan2(mat[1, 0], mat[0, 0])))
 
 
 def successes(paths) -> dict:
@@ -105,10 +108,10 @@ def successes(paths) -> dict:
 
 def summary_rows(tasks: dict, split_px: float) -> list[str]:
     """Markdown rows of the module docstring's table, from the JSON's `tasks`."""
-    labels = sorted({k[len("success_") :] for rows in tasks.values() for r in rows for k in r
-                     if k.startswith("success_")})  # fmt: skip
     from scipy.stats import spearmanr
 
+    labels = sorted({k[len("success_") :] for rows in tasks.values() for r in rows for k in r
+                     if k.startswith("success_")})  # fmt: skip
     head = ["task", "flows", "ADE", "last step", "sideways", "sideways ~ yaw"]
     head += [f"{label} {side} {split_px:g} px" for label in labels for side in ("<", ">=")]
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -222,7 +225,7 @@ def score(args) -> dict:
                             flow_px,
                             is_ee,
                             title,
-                        )  # fmt: skip
+                        )
                     )
             row.update({f"success_{label}": s.get((task, seed)) for label, s in joined.items()})
             rows[task].append(row)

@@ -16,14 +16,15 @@ from pathlib import Path
 import numpy as np
 from grasp_diagnosis import seed_range, write_report  # scripts/, beside this file
 
-METRIC_PX = 256.0  # the shift's unit: px of a 256 px image, as the flows' ADE
+# the shift's unit: px of a 256 px image, as the conditioning flows' ADE
+from faf_sim.agents.policy.actor import METRIC_IMAGE_PX
 
 
 def shifted(reference_px: np.ndarray, is_ee: np.ndarray, shift_px: float, R: float):
     """`reference_px (H, N, 2)` [px of R] with the EE points' x moved `shift_px` [px of 256]
     at steps 1..H-1."""
     out = np.array(reference_px, dtype=np.float64, copy=True)
-    out[1:, is_ee, 0] += shift_px * R / METRIC_PX
+    out[1:, is_ee, 0] += shift_px * R / METRIC_IMAGE_PX
     return out
 
 
