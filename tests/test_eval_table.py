@@ -523,3 +523,35 @@ def test_one_row_has_no_pairs(tmp_path):
     result = eval_table(tmp_path, [rate_report("faf", 60)])
     assert result["paired"] == []
     assert "### Paired" not in (tmp_path / "table.md").read_text()
+
+
+def test_reference_pairs_every_row_against_the_named_one(tmp_path, capsys):
+    # a variant of faf at the same step as faf: study_row cannot tell them apart, so by
+    # default every row is paired against the Oracle's; --reference pairs against the variant
+    variant = learned(
+        "faf", "faf-more@step1000", [episode("PushChair", s, s < 15) for s in range(20)]
+    )
+    base = learned("faf", "faf@step1000", [episode("PushChair", s, s < 10) for s in range(20)])
+    oracle = learned(
+        "oracle", "oracle@step1000", [episode("PushChair", s, s < 12) for s in range(20)]
+    )
+    result = eval_table(tmp_path, [variant, base, oracle])
+    assert [(c["a"], c["b"]) for c in result["paired"]] == [
+        ("oracle@step1000", "faf-more@step1000"),
+        ("oracle@step1000", "faf@step1000"),
+    ]
+    (tmp_path / "r").mkdir()
+    result = eval_table(tmp_path / "r", [variant, base, oracle], "--reference", "faf-more@step1000")
+    pairs = {(c["a"], c["b"]): c for c in result["paired"]}
+    assert list(pairs) == [
+        ("faf-more@step1000", "faf@step1000"),
+        ("faf-more@step1000", "oracle@step1000"),
+    ]
+    vs_base = pairs[("faf-more@step1000", "faf@step1000")]
+    assert (vs_base["only_a"], vs_base["only_b"], vs_base["difference_points"]) == (5, 0, 25.0)
+
+    out = tmp_path / "bad.json"
+    paths = write_all(tmp_path, [variant, base])
+    assert main(["eval-table", *paths, "--json", str(out), "--reference", "faf"]) == 2
+    err = capsys.readouterr().err
+    assert "--reference faf: no such row" in err and "faf@step1000" in err and not out.exists()

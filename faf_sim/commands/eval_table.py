@@ -6,7 +6,9 @@ snapshot; a report without one, older or scripted, is its policy's row). Reports
 (shards, or runs over different task sets) are merged episode by episode
 (faf_sim.eval.success_stats.merge_reports; a (task, seed) may appear once); reports of one label
 from different training steps are refused. `--common-episodes` keeps only the (task, seed)
-episodes every row has (a final run evaluated on more seeds than its snapshots). Writes:
+episodes every row has (a final run evaluated on more seeds than its snapshots); `--reference
+LABEL` pairs every other row against that one (a variant against the rows it is compared
+with) instead of FaF's. Writes:
 
 - the JSON: `policies` (row name -> merged report with its sources, `pooled` and `cost`),
   `task_order`, `ade_bins`, `curves`, `targets`, `paired`, `paper_reference` and `pictures`;
@@ -55,6 +57,12 @@ def register(subparsers) -> None:
         action="store_true",
         help="keep only the (task, seed) episodes that every row has, so that rows evaluated "
         "on more seeds (a final run beside its snapshots) are compared on the same episodes",
+    )
+    parser.add_argument(
+        "--reference",
+        metavar="LABEL",
+        help="the row every other row is paired against (default: FaF's row, else the "
+        "Oracle's, else the first): a variant's row against the rows it is compared with",
     )
     parser.set_defaults(func=run)
 
@@ -140,6 +148,10 @@ def run(args: argparse.Namespace) -> int:
 
     outputs = _outputs(args)
     rows = _read_rows(args.reports)
+    if args.reference is not None and args.reference not in rows:
+        raise UserError(
+            f"--reference {args.reference}: no such row; the rows are " + ", ".join(rows)
+        )
     if args.common_episodes:
         _keep_common_episodes(rows)
     merged = {}
@@ -173,7 +185,7 @@ def run(args: argparse.Namespace) -> int:
     ade_picture = bool(ade) and any(merged[n]["policy"] != "oracle" for n in ade["rows"])
     curves = stats.training_curves(merged)
     targets = stats.check_targets(merged)
-    paired = paired_comparisons(merged)
+    paired = paired_comparisons(merged, args.reference)
     pictures = {
         "png": str(outputs["--png"]),
         "ade_png": str(outputs["--ade-png"]) if ade_picture else None,

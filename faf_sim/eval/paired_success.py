@@ -115,12 +115,17 @@ def paired_by_task(
     return out
 
 
-def study_pairs(rows: Mapping[str, Mapping[str, Any]]) -> list[tuple[str, str]]:
-    """The pairs of rows a reader of the study compares: every other row against the row that
-    stands for FaF (else the Oracle's, else the first row), then the diffusion row against
-    DP-Goal's (the paper's ordering FaF > diffusion > DP-Goal)."""
+def study_pairs(
+    rows: Mapping[str, Mapping[str, Any]], reference: str | None = None
+) -> list[tuple[str, str]]:
+    """The pairs of rows a reader of the study compares: every other row against `reference`
+    (default: the row that stands for FaF, else the Oracle's, else the first row), then the
+    diffusion row against DP-Goal's (the paper's ordering FaF > diffusion > DP-Goal)."""
     names = list(rows)
-    reference = study_row(rows, "faf")[0] or study_row(rows, "oracle")[0] or names[0]
+    if reference is None:
+        reference = study_row(rows, "faf")[0] or study_row(rows, "oracle")[0] or names[0]
+    elif reference not in rows:
+        raise KeyError(f"no row {reference!r}; the rows are {', '.join(names)}")
     pairs = [(reference, other) for other in names if other != reference]
     diffusion, goal = study_row(rows, "diffusion")[0], study_row(rows, "dp-goal")[0]
     if diffusion and goal and reference not in (diffusion, goal):
@@ -128,13 +133,15 @@ def study_pairs(rows: Mapping[str, Mapping[str, Any]]) -> list[tuple[str, str]]:
     return pairs
 
 
-def paired_comparisons(rows: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """paired_success of each of study_pairs(rows) (rows: name -> merged report with its
-    episodes), with the rows' names as a and b and `by_task` (paired_by_task); pairs without a
+def paired_comparisons(
+    rows: Mapping[str, Mapping[str, Any]], reference: str | None = None
+) -> list[dict[str, Any]]:
+    """paired_success of each of study_pairs(rows, reference) (rows: name -> merged report with
+    its episodes), with the rows' names as a and b and `by_task` (paired_by_task); pairs without a
     common episode left out. A pair of a generated flow's row against the Oracle's also holds
     `by_ade` (paired_by_ade)."""
     out = []
-    for a, b in study_pairs(rows):
+    for a, b in study_pairs(rows, reference):
         entry = paired_success(rows[a]["episodes"], rows[b]["episodes"])
         if not entry["episodes"]:
             continue
