@@ -1,46 +1,100 @@
 #!/usr/bin/env bash
-# A Flow Generation run on three times the demos, driving the long comparison's policy
-# (results/closed_loop/flow_demos/).
+# A Flow Generation run on three times the demos: do its flows drive a policy as the exact ones
+# do? (results/closed_loop/flow_demos/)
 #
 # FaF's OpenDrawer flows end beside the handle (results/closed_loop/long_bf16/flow_errors.md),
 # and the cpu preset's faf run overfits its 24 training demos a task (results/flow_fit/). This
 # collects 90 demos a task (seeds from 0, so data_firm's 30 and 60 more; head_fixed only, the
-# flow camera), trains a faf run on them at the same cpu preset, and scores the long
-# comparison's flow policy at step 14400 driven by its flows on the same report episodes as
-# that study's FaF, Oracle and DP-Goal rows.
+# flow camera) and trains a faf run on them at the same cpu preset (faf90), beside the long
+# comparison's faf run on data_firm trained again (faf30: its checkpoint went with the machine
+# that made it; checkpoints are never committed). Both drive one flow-conditioned policy on the
+# same episodes as the exact flows (the Oracle) do.
 #
-#   STAGE=collect bash scripts/flow_more_demos.sh   # 13 x 90 demos into data_firm90/ (~30 min at 2 workers)
-#   STAGE=train bash scripts/flow_more_demos.sh     # the faf flow run, cpu preset, all 13 tasks (~15 min at 2 threads)
-#   STAGE=report bash scripts/flow_more_demos.sh    # FaF with its flows, 13 x 20 episodes (~20 min)
-#   STAGE=table bash scripts/flow_more_demos.sh     # that row beside long_bf16's, paired against it
+# The drawer study (done first; the long comparison's policy is no longer on disk and takes
+# ~3.5 h to train again): a policy of OpenDrawer's 30 demos alone at the cpu preset (one task
+# per policy fits its demos: results/closed_loop/single_task/), on OpenDrawer's report seeds
+# 1000-1039 driven by faf30's flows, faf90's and the exact ones.
 #
-# Needs scripts/policy_long_bf16.sh's flow policy ($RUNS/long_bf16/policy_flow_fp32, its
-# step-14400 snapshot). Every stage resumes; never run an eval beside a 2-thread training.
+#   STAGE=collect bash scripts/flow_more_demos.sh    # data_firm/ (30 a task, every camera) and
+#                                                    # data_firm90/ (90, head_fixed; ~15 min at 2 workers)
+#   STAGE=train bash scripts/flow_more_demos.sh      # faf30 and faf90, cpu preset, one after the other
+#                                                    # (~45 min at 1 thread each; THREADS=2 ~15 min each)
+#   STAGE=policy bash scripts/flow_more_demos.sh     # OpenDrawer's policy (~70 min at 1 thread, beside train)
+#   STAGE=drawer bash scripts/flow_more_demos.sh     # its three rows, 40 episodes each (~30 min at 2 workers)
+#   STAGE=drawer-table bash scripts/flow_more_demos.sh  # the rows paired against faf90's, the flows' errors
+#
+# The 13-task rows of the first plan (the long comparison's policy at step 14400 driven by
+# faf90's flows, paired with that study's FaF, Oracle and DP-Goal episodes) need that policy
+# again (scripts/policy_long_bf16.sh, its flow policy's steps):
+#
+#   STAGE=report bash scripts/flow_more_demos.sh     # 13 x 20 episodes (~20 min)
+#   STAGE=table bash scripts/flow_more_demos.sh
+#
+# Every stage resumes; never run an eval beside a 2-thread training.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-STAGE=${STAGE:?name a STAGE: collect, train, report or table}
+STAGE=${STAGE:?name a STAGE: collect, train, policy, drawer, drawer-table, report or table}
+DATA30=${DATA30:-data_firm}
 DATA=${DATA:-data_firm90}
 RUNS=${RUNS:-runs}
 OUT=${OUT:-results/closed_loop/flow_demos}
-LONG=${LONG:-results/closed_loop/long_bf16}   # the rows it is paired with
-THREADS=${THREADS:-2}
+LONG=${LONG:-results/closed_loop/long_bf16}   # the rows the 13-task row is paired with
+THREADS=${THREADS:-1}
 WORKERS=${WORKERS:-2}
 EVAL_THREADS=${EVAL_THREADS:-1}
+FLOW30=$RUNS/flow_demos/flow_faf30
 FLOW_RUN=$RUNS/flow_demos/flow_faf90
+DRAWER_POLICY=$RUNS/flow_demos/policy_OpenDrawer
+DRAWER_EPISODES=40                              # seeds 1000-1039
 POLICY=$RUNS/long_bf16/policy_flow_fp32/snapshots/policy_flow_fp32_step14400
 LABEL=faf-demos90@step14400
 
+trained() { [[ -f $1/train_summary.json ]] || { echo "$1: not trained (STAGE=$2)" >&2; exit 1; }; }
+
 case $STAGE in
   collect)
+    faf-sim collect --tasks all --episodes 30 --out "$DATA30" --workers "$WORKERS" --no-progress
     faf-sim collect --tasks all --episodes 90 --out "$DATA" --cameras head_fixed \
       --workers "$WORKERS" --no-progress
     ;;
-  train)
-    faf-sim train-flow --method faf --data "$DATA" --preset cpu --zero-shot-tasks '' \
-      --out "$FLOW_RUN" --threads "$THREADS" --no-progress
+  train)  # every setting as the long comparison's faf run (long_bf16/run/flow_faf/), only the data differ
+    for run in "$DATA30:$FLOW30" "$DATA:$FLOW_RUN"; do
+      faf-sim train-flow --method faf --data "${run%%:*}" --preset cpu --zero-shot-tasks '' \
+        --out "${run#*:}" --threads "$THREADS" --no-progress
+    done
+    ;;
+  policy)  # the cpu preset on OpenDrawer's demos alone; bf16-encoders: this CPU has AVX512-BF16
+    faf-sim train-policy --cond flow --data "$DATA30" --tasks OpenDrawer --preset cpu \
+      --precision bf16-encoders --out "$DRAWER_POLICY" --threads "$THREADS" --no-progress
+    ;;
+  drawer)
+    trained "$DRAWER_POLICY" policy; trained "$FLOW30" train; trained "$FLOW_RUN" train
+    mkdir -p "$OUT/episodes"
+    source scripts/study_eval.sh
+    eval_row oracle drawer-oracle "$DRAWER_POLICY" 1000 "$DRAWER_EPISODES" OpenDrawer
+    eval_row faf drawer-faf30 "$DRAWER_POLICY" 1000 "$DRAWER_EPISODES" OpenDrawer --flow-run "$FLOW30"
+    eval_row faf drawer-faf90 "$DRAWER_POLICY" 1000 "$DRAWER_EPISODES" OpenDrawer --flow-run "$FLOW_RUN"
+    ;;
+  drawer-table)
+    faf-sim eval-table "$OUT"/episodes/drawer-*_OpenDrawer.json --common-episodes \
+      --reference drawer-faf90 --json "$OUT/drawer.json"
+    seeds=1000-$((1000 + DRAWER_EPISODES - 1))
+    for n in 30 90; do  # each run's conditioning flows step by step, joined with the rows
+      flow=$FLOW30; [[ $n == 90 ]] && flow=$FLOW_RUN
+      python scripts/flow_error_steps.py --policy faf --policy-run "$DRAWER_POLICY" \
+        --flow-run "$flow" --tasks OpenDrawer --seeds "$seeds" --goal-cache "$RUNS/goals" \
+        --episodes "$OUT"/episodes/drawer-{faf$n,oracle}_OpenDrawer.json --threads 2 \
+        --body-yaw tabletop_drawer --json "$OUT/flow_errors_faf$n.json"
+    done
+    for run in "faf30:$FLOW30" "faf90:$FLOW_RUN"; do
+      mkdir -p "$OUT/run/flow_${run%%:*}"
+      cp "${run#*:}"/{config.json,loss.csv,train_data.json} "$OUT/run/flow_${run%%:*}/"
+    done
+    mkdir -p "$OUT/run/policy_OpenDrawer"
+    cp "$DRAWER_POLICY"/{config.json,loss.csv,train_data.json} "$OUT/run/policy_OpenDrawer/"
     ;;
   report)
-    [[ -f $FLOW_RUN/train_summary.json ]] || { echo "$FLOW_RUN: not trained (STAGE=train)" >&2; exit 1; }
+    trained "$FLOW_RUN" train
     [[ -d $POLICY ]] || { echo "$POLICY: missing (scripts/policy_long_bf16.sh)" >&2; exit 1; }
     mkdir -p "$OUT/episodes"
     source scripts/study_eval.sh
@@ -52,8 +106,6 @@ case $STAGE in
     faf-sim eval-table "$OUT"/episodes/"$LABEL"_*.json \
       "$LONG"/episodes/{faf,oracle,dp-goal}@step14400_*.json --common-episodes \
       --reference "$LABEL" --json "$OUT/report.json"
-    mkdir -p "$OUT/run/flow_faf90"
-    cp "$FLOW_RUN"/{config.json,loss.csv,train_data.json} "$OUT/run/flow_faf90/"
     ;;
   *) echo "unknown STAGE $STAGE" >&2; exit 2 ;;
 esac
