@@ -19,7 +19,7 @@
 #                                                    # data_firm90/ (90, head_fixed; ~15 min at 2 workers)
 #   STAGE=train bash scripts/flow_more_demos.sh      # faf30 and faf90, cpu preset, one after the other
 #                                                    # (~45 min at 1 thread each; THREADS=2 ~15 min each)
-#   STAGE=policy bash scripts/flow_more_demos.sh     # OpenDrawer's policy (~70 min at 1 thread, beside train)
+#   STAGE=policy bash scripts/flow_more_demos.sh     # OpenDrawer's policy (~90 min at 1 thread, beside train)
 #   STAGE=drawer bash scripts/flow_more_demos.sh     # its three rows, 40 episodes each (~30 min at 2 workers)
 #   STAGE=drawer-table bash scripts/flow_more_demos.sh  # the rows paired against faf90's, the flows' errors
 #
@@ -63,9 +63,9 @@ case $STAGE in
         --out "${run#*:}" --threads "$THREADS" --no-progress
     done
     ;;
-  policy)  # the cpu preset on OpenDrawer's demos alone; bf16-encoders: this CPU has AVX512-BF16
+  policy)  # the cpu preset (float32) on OpenDrawer's demos alone
     faf-sim train-policy --cond flow --data "$DATA30" --tasks OpenDrawer --preset cpu \
-      --precision bf16-encoders --out "$DRAWER_POLICY" --threads "$THREADS" --no-progress
+      --out "$DRAWER_POLICY" --threads "$THREADS" --no-progress
     ;;
   drawer)
     trained "$DRAWER_POLICY" policy; trained "$FLOW30" train; trained "$FLOW_RUN" train
