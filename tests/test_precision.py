@@ -4,14 +4,16 @@ float32 weights, for the flow models and the policies alike, and float32 inferen
 from __future__ import annotations
 
 import json
+import warnings
 from dataclasses import replace
 
 import numpy as np
 import pytest
 import torch
 
+from faf_sim.agents.common import train as train_module
 from faf_sim.agents.common.checkpoint import CHECKPOINT_NAME
-from faf_sim.agents.common.train import forward_precision, in_precision
+from faf_sim.agents.common.train import forward_precision, in_precision, warn_if_emulated_bf16
 from faf_sim.agents.common.train_config import BF16_MIN_IMAGE_PX, PRECISIONS, TrainConfig
 from faf_sim.agents.flow.config import preset as flow_preset
 from faf_sim.agents.flow.synthetic_data import write_task_file
@@ -152,6 +154,22 @@ def test_a_flow_model_trains_under_bf16(tmp_path, precision):
     cfg = replace(cfg, data=replace(cfg.data, zero_shot_tasks=()))
     summary = train_flow(cfg, data, tmp_path / "run", progress=False)
     assert summary["step"] == 2 and np.isfinite(summary["loss"])
+
+
+def test_bf16_training_warns_on_a_cpu_without_bfloat16_arithmetic(monkeypatch):
+    """Emulated there, ~15 times float32's step time: said before an hour's run becomes a
+    day's. Not for fp32, nor where the CPU has it or cannot tell, nor on a GPU."""
+    monkeypatch.setattr(train_module, "cpu_has_avx512_bf16", lambda: False)
+    for precision in ("bf16", "bf16-encoders"):
+        with pytest.warns(UserWarning, match=f"--precision {precision} on a CPU without bfloat16"):
+            warn_if_emulated_bf16(precision, "cpu")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warn_if_emulated_bf16("fp32", "cpu")
+        warn_if_emulated_bf16("bf16", "cuda:0")
+        for has in (True, None):
+            monkeypatch.setattr(train_module, "cpu_has_avx512_bf16", lambda has=has: has)
+            warn_if_emulated_bf16("bf16", "cpu")
 
 
 def test_train_policy_precision_option_reaches_the_run(data, tmp_path, capsys):

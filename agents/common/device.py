@@ -1,5 +1,5 @@
-"""What timing and sizing code needs of a torch device: waiting for its queued work, and the
-peak memory a run allocated on it."""
+"""What timing, sizing and training code needs of a torch device: waiting for its queued work,
+the peak memory a run allocated on it, and whether the CPU has bfloat16 arithmetic."""
 
 from __future__ import annotations
 
@@ -19,3 +19,13 @@ def peak_memory(device) -> dict:
     if torch.device(device).type != "cuda":
         return {}
     return {"max_memory_allocated_gib": torch.cuda.max_memory_allocated(device) / 2**30}
+
+
+def cpu_has_avx512_bf16() -> bool | None:
+    """Whether this CPU computes bfloat16 products natively (Linux: /proc/cpuinfo's flags);
+    None where that cannot be read. Without it bfloat16 is emulated and slower than float32."""
+    try:
+        flags = set(open("/proc/cpuinfo").read().split())
+    except OSError:
+        return None
+    return bool(flags & {"avx512_bf16", "amx_bf16"})

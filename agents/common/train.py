@@ -19,6 +19,7 @@ import json
 import math
 import os
 import time
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 
@@ -37,7 +38,7 @@ from .checkpoint import (
     save_snapshot,
 )
 from .data_record import TRAIN_DATA_NAME, check_same_data, write_record
-from .device import peak_memory
+from .device import cpu_has_avx512_bf16, peak_memory
 from .dit import DiT
 from .divergence import DEFAULT_FACTOR, DivergenceGuard, TrainingDiverged
 from .train_config import BF16_PRECISIONS, build_dataclass
@@ -82,6 +83,21 @@ def in_precision(model: torch.nn.Module, precision: str) -> torch.nn.Module:
         if isinstance(module, DiT):
             module.float32_under_autocast = precision == "bf16-encoders"
     return model.to(memory_format=torch.channels_last)
+
+
+def warn_if_emulated_bf16(precision: str, device) -> None:
+    """A UserWarning for bfloat16 training on a CPU that has no bfloat16 arithmetic: PyTorch
+    emulates it there, and a cpu-preset policy step took ~15 times float32's (2 against 30
+    samples/s at one thread on an AVX2-only AMD EPYC), which turns an hour's run into a day's."""
+    if precision in BF16_PRECISIONS and torch.device(device).type == "cpu":
+        if cpu_has_avx512_bf16() is False:
+            warnings.warn(
+                f"--precision {precision} on a CPU without bfloat16 arithmetic (no avx512_bf16 "
+                "or amx_bf16 in /proc/cpuinfo): it is emulated, many times slower than fp32 "
+                "(`faf-sim bench-train` measures both); --precision fp32 trains in float32",
+                UserWarning,
+                stacklevel=3,
+            )
 
 
 def forward_precision(device_type: str, precision: str):
@@ -168,6 +184,8 @@ def train(
     tc = cfg.train
     if tc.batch_size % world:
         raise ValueError(f"batch_size {tc.batch_size} is not divisible by world size {world}")
+    if rank == 0:
+        warn_if_emulated_bf16(tc.precision, device)
     snapshots = {int(s) for s in snapshot_steps}
     outside = sorted(s for s in snapshots if not 0 < s < tc.steps)
     if outside:

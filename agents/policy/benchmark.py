@@ -12,7 +12,7 @@ from dataclasses import replace
 
 import torch
 
-from ..common.device import peak_memory, synchronize
+from ..common.device import cpu_has_avx512_bf16, peak_memory, synchronize
 from ..common.train import forward_precision, in_precision
 from ..common.train_config import PRECISIONS, check_precision
 from .actions import ACTION_DIM
@@ -174,13 +174,3 @@ def train_step_benchmark(
         "cpu_avx512_bf16": cpu_has_avx512_bf16(),
         **peak_memory(device),
     }
-
-
-def cpu_has_avx512_bf16() -> bool | None:
-    """Whether this CPU computes bfloat16 products natively (Linux: /proc/cpuinfo's flags);
-    None where that cannot be read. Without it bfloat16 is emulated and slower than float32."""
-    try:
-        flags = set(open("/proc/cpuinfo").read().split())
-    except OSError:
-        return None
-    return bool(flags & {"avx512_bf16", "amx_bf16"})
