@@ -69,3 +69,20 @@ def test_sigkill_resume_and_determinism(tmp_path):
     assert a.keys() == b.keys()
     for key in a:
         assert np.array_equal(a[key], b[key]), key
+
+
+def test_a_second_collect_into_a_file_being_written_is_refused(tmp_path, capsys):
+    """While one collection holds a task file's writer lock, another `faf-sim collect` of it
+    stops with exit 2 before any episode, naming the file; nothing is written. (A SIGKILLed
+    collector's lock goes with it: the resume above takes it again.)"""
+    from faf_sim.cli import main
+    from faf_sim.data.writer import writer_lock
+
+    path = tmp_path / "ReachTarget.hdf5"
+    with writer_lock(path):
+        assert main(["collect", "--out", str(tmp_path), *ARGS]) == 2
+        err = capsys.readouterr().err
+        assert f"{path} is being written by pid {os.getpid()}" in err and "another --out" in err
+    assert not path.exists() and not path.with_name(path.name + ".tmp").exists()
+    with writer_lock(path):  # released: free again
+        pass

@@ -118,6 +118,7 @@ def run(args) -> int:
     from faf_sim.data.collect import collect, shard_episodes
     from faf_sim.data.config import CollectConfig
     from faf_sim.data.merge import merge_shards
+    from faf_sim.data.writer import DemoFileBusy
     from faf_sim.tracking.episode import RecordConfig
     from faf_sim.tracking.tracker import TrackConfig
 
@@ -151,16 +152,19 @@ def run(args) -> int:
     for name in names:
         check_resumable(out, name, args.seed_start, args.shard, config)
     start = time.perf_counter()
-    summary = collect(
-        names,
-        args.episodes,
-        out,
-        args.seed_start,
-        args.workers,
-        args.shard,
-        config,
-        progress=not args.quiet,
-    )
+    try:
+        summary = collect(
+            names,
+            args.episodes,
+            out,
+            args.seed_start,
+            args.workers,
+            args.shard,
+            config,
+            progress=not args.quiet,
+        )
+    except DemoFileBusy as err:
+        raise UserError(str(err)) from None
     minutes = (time.perf_counter() - start) / 60.0
     print(json.dumps({"minutes": round(minutes, 3), "tasks": summary}, indent=1))
     short = [name for name, s in summary.items() if s["demos"] < s.get("needed", 0)]

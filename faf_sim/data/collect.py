@@ -9,13 +9,14 @@ for the first `episodes % n` shards) in `<Name>.shard<i>of<n>.hdf5`; `merge_shar
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import multiprocessing as mp
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from faf_sim.data.config import CollectConfig, env_kwargs, make_env_args
-from faf_sim.data.writer import DemoFile
+from faf_sim.data.writer import DemoFile, writer_lock
 from faf_sim.tracking.episode import Episode, record_expert_episode
 
 _ENVS: dict = {}  # per-process cache: task name -> env
@@ -97,17 +98,26 @@ def collect(
     config: CollectConfig | None = None,
     progress: bool = True,
 ) -> dict[str, dict]:
-    """Collect until each task's file holds its share of `episodes` demos; returns counts."""
-    config = config or CollectConfig()
-    from tqdm import tqdm
-
-    from faf_sim.registry import env_id
-
+    """Collect until each task's file holds its share of `episodes` demos; returns counts.
+    DemoFileBusy before any episode if another process is writing one of the files."""
     i, n = shard
     if not (n >= 1 and 0 <= i < n):
         raise ValueError(f"shard {i}/{n}: expected 0 <= i < n")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    with contextlib.ExitStack() as locks:
+        for task in task_names:
+            locks.enter_context(writer_lock(shard_file(out, task, shard)))
+        return _collect(task_names, episodes, out, seed_start, workers, shard, config, progress)
+
+
+def _collect(task_names, episodes, out, seed_start, workers, shard, config, progress):
+    """collect(), its files locked."""
+    config = config or CollectConfig()
+    from tqdm import tqdm
+
+    from faf_sim.registry import env_id
+
     needed = shard_episodes(episodes, shard)
     jobs = []
     for task in task_names:

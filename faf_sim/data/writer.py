@@ -7,6 +7,10 @@ leaves the previous complete file, and at most a stale `.tmp` that the next run 
 Failed seeds go to a small JSON sidecar `<file>.progress.json` (also written by atomic
 rename) and into the file's attributes at the next commit, so that a resumed collection skips
 every seed already tried. The copy makes a commit cost the file's size (~0.1 s per 100 MB).
+One process writes a file: `writer_lock` holds an advisory lock (flock) on it for as long as a
+collection runs, so that a second `faf-sim collect` into the same --out, started before the
+first has finished, is refused instead of interleaving its commits with the first's (both copy
+to the same `.tmp`). The lock is the kernel's, so a killed collector leaves none behind.
 
 Layout (robomimic's, extended): `data` with attrs `env_args` (JSON), `total`, `attempts`,
 `failures`, `seed_start`, `shard`, `config`, `faf_sim_version`, `software_versions` (JSON of
@@ -19,10 +23,13 @@ share a file: appending to a file of another version is refused.
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import os
 import shutil
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 
 import h5py
@@ -72,8 +79,40 @@ def _fsync(path: Path) -> None:
         os.close(fd)
 
 
+class DemoFileBusy(RuntimeError):
+    """Another process is writing the demo file (it holds its `writer_lock`)."""
+
+
+@contextlib.contextmanager
+def writer_lock(path: str | Path) -> Iterator[None]:
+    """Hold the writer's lock of the demo file `path` (`DIR/.locks/<file>.lock`, an flock the
+    kernel releases when the process ends, however it ends) while the block runs; DemoFileBusy
+    at once if another process holds it."""
+    path = Path(path)
+    lock = path.parent / ".locks" / (path.name + ".lock")
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock, "a+") as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            f.seek(0)
+            holder = f.read().strip() or "another process"
+            raise DemoFileBusy(
+                f"{path} is being written by {holder} (a faf-sim collect into the same --out "
+                "that has not finished): wait for it, or collect into another --out"
+            ) from None
+        f.truncate(0)
+        f.write(f"pid {os.getpid()}\n")
+        f.flush()
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
 class DemoFile:
-    """`DIR/<Name>.hdf5`: read its progress, append demos by atomic commits."""
+    """`DIR/<Name>.hdf5`: read its progress, append demos by atomic commits (one writer at a
+    time: `writer_lock`)."""
 
     def __init__(
         self,
