@@ -549,6 +549,14 @@ def test_reference_pairs_every_row_against_the_named_one(tmp_path, capsys):
     ]
     vs_base = pairs[("faf-more@step1000", "faf@step1000")]
     assert (vs_base["only_a"], vs_base["only_b"], vs_base["difference_points"]) == (5, 0, 25.0)
+    (tmp_path / "r2").mkdir()  # repeated: against each in turn, each pair once
+    refs = ["--reference", "faf-more@step1000", "--reference", "oracle@step1000"]
+    result = eval_table(tmp_path / "r2", [variant, base, oracle], *refs)
+    assert [(c["a"], c["b"]) for c in result["paired"]] == [
+        ("faf-more@step1000", "faf@step1000"),
+        ("faf-more@step1000", "oracle@step1000"),
+        ("oracle@step1000", "faf@step1000"),
+    ]
 
     out = tmp_path / "bad.json"
     paths = write_all(tmp_path, [variant, base])

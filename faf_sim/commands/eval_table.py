@@ -8,7 +8,7 @@ snapshot; a report without one, older or scripted, is its policy's row). Reports
 from different training steps are refused. `--common-episodes` keeps only the (task, seed)
 episodes every row has (a final run evaluated on more seeds than its snapshots); `--reference
 LABEL` pairs every other row against that one (a variant against the rows it is compared
-with) instead of FaF's. Writes:
+with) instead of FaF's, and repeated, against each of them in turn, each pair once. Writes:
 
 - the JSON: `policies` (row name -> merged report with its sources, `pooled` and `cost`),
   `task_order`, `ade_bins`, `curves`, `targets`, `paired`, `paper_reference` and `pictures`;
@@ -61,8 +61,11 @@ def register(subparsers) -> None:
     parser.add_argument(
         "--reference",
         metavar="LABEL",
+        action="append",
+        default=[],
         help="the row every other row is paired against (default: FaF's row, else the "
-        "Oracle's, else the first): a variant's row against the rows it is compared with",
+        "Oracle's, else the first): a variant's row against the rows it is compared with; "
+        "repeatable: every other row against each named row, each pair once",
     )
     parser.set_defaults(func=run)
 
@@ -148,10 +151,11 @@ def run(args: argparse.Namespace) -> int:
 
     outputs = _outputs(args)
     rows = _read_rows(args.reports)
-    if args.reference is not None and args.reference not in rows:
-        raise UserError(
-            f"--reference {args.reference}: no such row; the rows are " + ", ".join(rows)
-        )
+    for reference in args.reference:
+        if reference not in rows:
+            raise UserError(
+                f"--reference {reference}: no such row; the rows are " + ", ".join(rows)
+            )
     if args.common_episodes:
         _keep_common_episodes(rows)
     merged = {}

@@ -116,32 +116,41 @@ def paired_by_task(
 
 
 def study_pairs(
-    rows: Mapping[str, Mapping[str, Any]], reference: str | None = None
+    rows: Mapping[str, Mapping[str, Any]], references: Sequence[str] = ()
 ) -> list[tuple[str, str]]:
-    """The pairs of rows a reader of the study compares: every other row against `reference`
-    (default: the row that stands for FaF, else the Oracle's, else the first row), then the
-    diffusion row against DP-Goal's (the paper's ordering FaF > diffusion > DP-Goal)."""
+    """The pairs of rows a reader of the study compares: every other row against each of
+    `references` in turn, each pair once (default: the row that stands for FaF, else the
+    Oracle's, else the first row), then the diffusion row against DP-Goal's (the paper's
+    ordering FaF > diffusion > DP-Goal)."""
     names = list(rows)
-    if reference is None:
-        reference = study_row(rows, "faf")[0] or study_row(rows, "oracle")[0] or names[0]
-    elif reference not in rows:
-        raise KeyError(f"no row {reference!r}; the rows are {', '.join(names)}")
-    pairs = [(reference, other) for other in names if other != reference]
+    missing = [r for r in references if r not in rows]
+    if missing:
+        raise KeyError(f"no row {missing[0]!r}; the rows are {', '.join(names)}")
+    if not references:
+        references = [study_row(rows, "faf")[0] or study_row(rows, "oracle")[0] or names[0]]
+    pairs = []
+    for reference in dict.fromkeys(references):
+        seen = {frozenset(pair) for pair in pairs}
+        pairs += [
+            (reference, other)
+            for other in names
+            if other != reference and frozenset((reference, other)) not in seen
+        ]
     diffusion, goal = study_row(rows, "diffusion")[0], study_row(rows, "dp-goal")[0]
-    if diffusion and goal and reference not in (diffusion, goal):
+    if diffusion and goal and not {diffusion, goal} & set(references):
         pairs.append((diffusion, goal))
     return pairs
 
 
 def paired_comparisons(
-    rows: Mapping[str, Mapping[str, Any]], reference: str | None = None
+    rows: Mapping[str, Mapping[str, Any]], references: Sequence[str] = ()
 ) -> list[dict[str, Any]]:
-    """paired_success of each of study_pairs(rows, reference) (rows: name -> merged report with
+    """paired_success of each of study_pairs(rows, references) (rows: name -> merged report with
     its episodes), with the rows' names as a and b and `by_task` (paired_by_task); pairs without a
     common episode left out. A pair of a generated flow's row against the Oracle's also holds
     `by_ade` (paired_by_ade)."""
     out = []
-    for a, b in study_pairs(rows, reference):
+    for a, b in study_pairs(rows, references):
         entry = paired_success(rows[a]["episodes"], rows[b]["episodes"])
         if not entry["episodes"]:
             continue
