@@ -20,8 +20,8 @@
 #   STAGE=train bash scripts/flow_more_demos.sh      # faf30 and faf90, cpu preset, one after the other
 #                                                    # (~45 min at 1 thread each; THREADS=2 ~15 min each)
 #   STAGE=policy bash scripts/flow_more_demos.sh     # OpenDrawer's policy (~90 min at 1 thread, beside train)
-#   STAGE=drawer bash scripts/flow_more_demos.sh     # its three rows, 40 episodes each (~30 min at 2 workers)
-#   STAGE=drawer-table bash scripts/flow_more_demos.sh  # the rows paired against faf90's, the flows' errors
+#   STAGE=drawer bash scripts/flow_more_demos.sh     # its three rows, 40 episodes each, each once its runs are trained
+#   STAGE=drawer-table bash scripts/flow_more_demos.sh  # the rows paired against faf90's and the Oracle's, the flows' errors
 #
 # The 13-task rows of the first plan (the long comparison's policy at step 14400 driven by
 # faf90's flows, paired with that study's FaF, Oracle and DP-Goal episodes) need that policy
@@ -49,6 +49,7 @@ DRAWER_EPISODES=40                              # seeds 1000-1039
 POLICY=$RUNS/long_bf16/policy_flow_fp32/snapshots/policy_flow_fp32_step14400
 LABEL=faf-demos90@step14400
 
+flow_run() { if [[ $1 == 30 ]]; then echo "$FLOW30"; else echo "$FLOW_RUN"; fi; }  # faf30 or faf90
 trained() { [[ -f $1/train_summary.json ]] || { echo "$1: not trained (STAGE=$2)" >&2; exit 1; }; }
 
 case $STAGE in
@@ -67,28 +68,27 @@ case $STAGE in
     faf-sim train-policy --cond flow --data "$DATA30" --tasks OpenDrawer --preset cpu \
       --out "$DRAWER_POLICY" --threads "$THREADS" --no-progress
     ;;
-  drawer)
-    trained "$DRAWER_POLICY" policy; trained "$FLOW30" train; trained "$FLOW_RUN" train
+  drawer)  # each row once its runs are trained (the Oracle's needs no flow run)
+    trained "$DRAWER_POLICY" policy
     mkdir -p "$OUT/episodes"
     source scripts/study_eval.sh
     eval_row oracle drawer-oracle "$DRAWER_POLICY" 1000 "$DRAWER_EPISODES" OpenDrawer
-    eval_row faf drawer-faf30 "$DRAWER_POLICY" 1000 "$DRAWER_EPISODES" OpenDrawer --flow-run "$FLOW30"
-    eval_row faf drawer-faf90 "$DRAWER_POLICY" 1000 "$DRAWER_EPISODES" OpenDrawer --flow-run "$FLOW_RUN"
+    for n in 30 90; do
+      trained "$(flow_run $n)" train
+      eval_row faf "drawer-faf$n" "$DRAWER_POLICY" 1000 "$DRAWER_EPISODES" OpenDrawer \
+        --flow-run "$(flow_run $n)"
+    done
     ;;
   drawer-table)
     faf-sim eval-table "$OUT"/episodes/drawer-*_OpenDrawer.json --common-episodes \
-      --reference drawer-faf90 --json "$OUT/drawer.json"
-    seeds=1000-$((1000 + DRAWER_EPISODES - 1))
+      --reference drawer-faf90 --reference drawer-oracle --json "$OUT/drawer.json"
     for n in 30 90; do  # each run's conditioning flows step by step, joined with the rows
-      flow=$FLOW30; [[ $n == 90 ]] && flow=$FLOW_RUN
       python scripts/flow_error_steps.py --policy faf --policy-run "$DRAWER_POLICY" \
-        --flow-run "$flow" --tasks OpenDrawer --seeds "$seeds" --goal-cache "$RUNS/goals" \
-        --episodes "$OUT"/episodes/drawer-{faf$n,oracle}_OpenDrawer.json --threads 2 \
-        --body-yaw tabletop_drawer --json "$OUT/flow_errors_faf$n.json"
-    done
-    for run in "faf30:$FLOW30" "faf90:$FLOW_RUN"; do
-      mkdir -p "$OUT/run/flow_${run%%:*}"
-      cp "${run#*:}"/{config.json,loss.csv,train_data.json} "$OUT/run/flow_${run%%:*}/"
+        --flow-run "$(flow_run $n)" --tasks OpenDrawer --seeds "1000-$((999 + DRAWER_EPISODES))" \
+        --goal-cache "$RUNS/goals" --episodes "$OUT"/episodes/drawer-{faf$n,oracle}_OpenDrawer.json \
+        --threads 2 --body-yaw tabletop_drawer --json "$OUT/flow_errors_faf$n.json"
+      mkdir -p "$OUT/run/flow_faf$n"
+      cp "$(flow_run $n)"/{config.json,loss.csv,train_data.json} "$OUT/run/flow_faf$n/"
     done
     mkdir -p "$OUT/run/policy_OpenDrawer"
     cp "$DRAWER_POLICY"/{config.json,loss.csv,train_data.json} "$OUT/run/policy_OpenDrawer/"
