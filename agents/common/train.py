@@ -87,8 +87,9 @@ def in_precision(model: torch.nn.Module, precision: str) -> torch.nn.Module:
 
 def warn_if_emulated_bf16(precision: str, device) -> None:
     """A UserWarning for bfloat16 training on a CPU that has no bfloat16 arithmetic: PyTorch
-    emulates it there, and a cpu-preset policy step took ~15 times float32's (2 against 30
-    samples/s at one thread on an AVX2-only AMD EPYC), which turns an hour's run into a day's."""
+    emulates it there: on an AVX2-only AMD EPYC a cpu-preset policy step took 11.6 (bf16) and
+    9.9 (bf16-encoders) times float32's 3.4 s at one thread (`faf-sim bench-train`), which
+    turns an hour's run into a day's (results/precision/)."""
     if precision in BF16_PRECISIONS and torch.device(device).type == "cpu":
         if cpu_has_avx512_bf16() is False:
             warnings.warn(
