@@ -552,6 +552,8 @@ def test_reference_pairs_every_row_against_the_named_one(tmp_path, capsys):
     (tmp_path / "r2").mkdir()  # repeated: against each in turn, each pair once
     refs = ["--reference", "faf-more@step1000", "--reference", "oracle@step1000"]
     result = eval_table(tmp_path / "r2", [variant, base, oracle], *refs)
+    md = (tmp_path / "r2" / "table.md").read_text()
+    assert "Each row against faf-more@step1000 and oracle@step1000 (--reference" in md
     assert [(c["a"], c["b"]) for c in result["paired"]] == [
         ("faf-more@step1000", "faf@step1000"),
         ("faf-more@step1000", "oracle@step1000"),

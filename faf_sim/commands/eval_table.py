@@ -195,7 +195,9 @@ def run(args: argparse.Namespace) -> int:
         "ade_png": str(outputs["--ade-png"]) if ade_picture else None,
         "curve_png": str(outputs["--curve-png"]) if curves else None,
     }
-    markdown = _markdown(merged, task_order, ade, curves, targets, paired, outputs, ade_picture)
+    markdown = _markdown(
+        merged, task_order, ade, curves, targets, paired, outputs, ade_picture, args.reference
+    )
 
     out = outputs["--json"]
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -236,7 +238,17 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _markdown(merged, task_order, ade, curves, targets, paired, outputs, ade_picture) -> str:
+def _pairs_sentence(references) -> str:
+    """Which rows the paired table sets against which (study_pairs)."""
+    against = "FaF's (else the Oracle's, else the first)"
+    if references:
+        against = " and ".join(references) + " (--reference; in turn, each pair once)"
+    return f"Each row against {against}, and diffusion against DP-Goal."
+
+
+def _markdown(
+    merged, task_order, ade, curves, targets, paired, outputs, ade_picture, references=()
+) -> str:
     from faf_sim.eval import success_stats as stats
     from faf_sim.eval import tables
 
@@ -266,8 +278,7 @@ def _markdown(merged, task_order, ade, curves, targets, paired, outputs, ade_pic
             "Two rows on the (task, seed) episodes both have: their rates there, the "
             "difference, the episodes only one of them solved, and the exact McNemar p-value "
             "(a two-sided sign test on those discordant episodes: how likely so uneven a split "
-            "is if neither row were better). Each row against FaF's (else the Oracle's, else "
-            "the first), and diffusion against DP-Goal.",
+            "is if neither row were better). " + _pairs_sentence(references),
             "",
             tables.paired_table(paired),
             "",
