@@ -85,7 +85,7 @@ case $STAGE in
     for n in 30 90; do  # each run's conditioning flows step by step, joined with the rows
       python scripts/flow_error_steps.py --policy faf --policy-run "$DRAWER_POLICY" \
         --flow-run "$(flow_run $n)" --tasks OpenDrawer --seeds "1000-$((999 + DRAWER_EPISODES))" \
-        --goal-cache "$RUNS/goals" --episodes "$OUT"/episodes/drawer-{faf$n,oracle}_OpenDrawer.json \
+        --goal-cache "$RUNS/goals" --episodes "$OUT"/episodes/drawer-{faf${n},oracle}_OpenDrawer.json \
         --threads 2 --body-yaw tabletop_drawer --json "$OUT/flow_errors_faf$n.json"
       mkdir -p "$OUT/run/flow_faf$n"
       cp "$(flow_run $n)"/{config.json,loss.csv,train_data.json} "$OUT/run/flow_faf$n/"
