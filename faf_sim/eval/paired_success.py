@@ -128,14 +128,12 @@ def study_pairs(
         raise KeyError(f"no row {missing[0]!r}; the rows are {', '.join(names)}")
     if not references:
         references = [study_row(rows, "faf")[0] or study_row(rows, "oracle")[0] or names[0]]
-    pairs = []
+    pairs, seen = [], set()
     for reference in dict.fromkeys(references):
-        seen = {frozenset(pair) for pair in pairs}
-        pairs += [
-            (reference, other)
-            for other in names
-            if other != reference and frozenset((reference, other)) not in seen
-        ]
+        for other in names:
+            if other != reference and frozenset((reference, other)) not in seen:
+                seen.add(frozenset((reference, other)))
+                pairs.append((reference, other))
     diffusion, goal = study_row(rows, "diffusion")[0], study_row(rows, "dp-goal")[0]
     if diffusion and goal and not {diffusion, goal} & set(references):
         pairs.append((diffusion, goal))
