@@ -15,11 +15,11 @@
 # per policy fits its demos: results/closed_loop/single_task/), on OpenDrawer's report seeds
 # 1000-1039 driven by faf30's flows, faf90's and the exact ones.
 #
-#   STAGE=collect bash scripts/flow_more_demos.sh    # data_firm/ (30 a task, every camera) and
-#                                                    # data_firm90/ (90, head_fixed; ~15 min at 2 workers)
+#   STAGE=collect bash scripts/flow_more_demos.sh    # data_firm/ (30 a task, every camera; 6 min at 2
+#                                                    # workers) and data_firm90/ (90, head_fixed; 24 min at 1)
 #   STAGE=train bash scripts/flow_more_demos.sh      # faf30 and faf90, cpu preset, one after the other
-#                                                    # (~45 min at 1 thread each; THREADS=2 ~15 min each)
-#   STAGE=policy bash scripts/flow_more_demos.sh     # OpenDrawer's policy (~90 min at 1 thread, beside train)
+#                                                    # (43 and 50 min at 1 thread beside the policy's training)
+#   STAGE=policy bash scripts/flow_more_demos.sh     # OpenDrawer's policy (78 min at 1 thread, beside train)
 #   STAGE=drawer bash scripts/flow_more_demos.sh     # its three rows, 40 episodes each, each once its runs are trained
 #   STAGE=drawer-table bash scripts/flow_more_demos.sh  # the rows paired against faf90's and the Oracle's, the flows' errors
 #
