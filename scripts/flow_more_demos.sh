@@ -10,8 +10,8 @@
 # that made it; checkpoints are never committed). Both drive one flow-conditioned policy on the
 # same episodes as the exact flows (the Oracle) do.
 #
-# The drawer study (done first; the long comparison's policy is no longer on disk and takes
-# ~3.5 h to train again): a policy of OpenDrawer's 30 demos alone at the cpu preset (one task
+# The drawer study (done first; the long comparison's policy is no longer on disk and took 3.0 h
+# at two threads in mostly bf16 to train, ~13.5 h at one in float32 on a CPU without bfloat16): a policy of OpenDrawer's 30 demos alone at the cpu preset (one task
 # per policy fits its demos: results/closed_loop/single_task/), on OpenDrawer's report seeds
 # 1000-1039 driven by faf30's flows, faf90's and the exact ones.
 #
