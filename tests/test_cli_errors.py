@@ -255,6 +255,11 @@ MISTAKES = [
     ("train-policy --data {data} --steps 0 --out {new}", "argument --steps: 0 is not >= 1"),
     ("train-policy --data {data} --batch-size 0 --out {new}", "argument --batch-size: 0 is not"),
     ("train-policy --data {data} --flow-noise-prob 2 --out {new}", "2.0 is not in [0, 1]"),
+    ("train-policy --data {data} --flow-noise-offset -1 --out {new}", "-1.0 px is not in"),
+    (
+        "train-policy --data {data} --cond goal --flow-noise-offset 9 --out {new}",
+        "is for --cond flow",
+    ),
     ("train-policy --data {data} --steps 5 --snapshot-steps 9 --out {new}", "not in 1..4"),
     ("train-policy --data {data} --steps 5 --stop-after 6 --out {new}", "beyond the run's 5"),
     ("train-policy --data {data} --out {file}", "--out {file}: is a file, not a directory"),

@@ -134,6 +134,22 @@ def test_flow_noise_leaves_the_query_grid_and_grows_along_the_flow():
     assert torch.equal(same, flow)
 
 
+def test_flow_noise_offset_option_is_a_whole_flow_shift_in_px_of_256():
+    from faf_sim.cli import build_parser
+    from faf_sim.commands.train_policy import build_config
+
+    args = ["train-policy", "--data", "d", "--out", "o", "--flow-noise-offset", "12.8"]
+    cfg = build_config(build_parser().parse_args(args))
+    assert cfg.flow_noise.offset_std == pytest.approx(0.1)  # 12.8 px of 256 = 0.1 normalized
+    assert cfg.flow_noise.point_std == FlowNoiseConfig().point_std  # the rest as the preset's
+    flow = torch.zeros(4096, 8, 3, 2)
+    only_shift = replace(cfg.flow_noise, prob=1.0, scale=0.0, point_std=0.0)
+    noisy = noisy_flow(flow, only_shift, torch.Generator().manual_seed(0))
+    shift = noisy[:, 1:] - noisy[:, 1:2]  # one shift for every later step and point
+    assert torch.equal(shift, torch.zeros_like(shift))
+    assert noisy[:, 1, 0].std().item() == pytest.approx(0.1, rel=0.05)
+
+
 def test_conditioning_flow_ade_is_over_the_exact_ee_points_in_pixels_of_256():
     R = 128.0
     reference = np.random.default_rng(5).uniform(0, R, (8, 100, 2))

@@ -52,6 +52,8 @@ def _in_range(cast, low, high, interval: str):
 
 _fraction = _in_range(float, 0.0, 1.0, "is not in [0, 1]")
 _image_size = _in_range(int, 16, 512, "px is not in 16..512")
+_offset_px = _in_range(float, 0.0, 128.0, "px is not in [0, 128]")
+FLOW_NOISE_PX = 256  # --flow-noise-offset is in px of a 256 px image, as the flows' ADE
 
 
 def register(subparsers) -> None:
@@ -89,6 +91,14 @@ def register(subparsers) -> None:
         type=_fraction,
         default=None,
         help="fraction of samples whose flow gets noise (0: exact flows only)",
+    )
+    p.add_argument(
+        "--flow-noise-offset",
+        type=_offset_px,
+        default=None,
+        metavar="PX",
+        help="standard deviation of the whole-flow shift in that noise, in px of a 256 px "
+        "image (the preset's: 5.12); a generated flow's error is mostly such a shift",
     )
     p.add_argument(
         "--cameras",
@@ -149,8 +159,17 @@ def build_config(args: argparse.Namespace):
     cfg = with_overrides(cfg, **train_overrides(args))
     if args.tasks:
         cfg = replace(cfg, tasks=tuple(args.tasks))
+    for option, value in (
+        ("--flow-noise-prob", args.flow_noise_prob),
+        ("--flow-noise-offset", args.flow_noise_offset),
+    ):
+        if value is not None and args.cond != "flow":
+            raise UserError(f"{option} is for --cond flow, not --cond {args.cond}")
     if args.flow_noise_prob is not None:
         cfg = replace(cfg, flow_noise=replace(cfg.flow_noise, prob=args.flow_noise_prob))
+    if args.flow_noise_offset is not None:  # px of 256 to normalized coordinates (2 / R per px)
+        offset_std = 2.0 * args.flow_noise_offset / FLOW_NOISE_PX
+        cfg = replace(cfg, flow_noise=replace(cfg.flow_noise, offset_std=offset_std))
     if args.cameras:
         cfg = replace(cfg, model=replace(cfg.model, cameras=args.cameras))
     if args.action_frame:

@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# A policy trained on shifted flows: does it take Flow as Flow's flows as it takes the exact
+# ones? (results/closed_loop/flow_shift_noise/)
+#
+# On OpenDrawer, FaF's deficit, the faf flows end beside the handle and the policy follows them
+# there: the exact flow moved 12 px costs the Oracle 4 of its 10 successes
+# (results/closed_loop/long_bf16/), and three times the flow run's demos do not bring the flows
+# nearer (results/closed_loop/flow_demos/). The policy's training noise shifts each whole flow
+# by N(0, 5.12 px) only. This trains the same OpenDrawer policy (flow_demos' policy_OpenDrawer:
+# its 30 demos, the cpu preset, float32) with the shift as wide as faf's own error, so that the
+# flow tells it the motion and its cameras where the handle is.
+#
+# Plan, fixed before any episode is scored:
+# - the shift's width: the RMS of the faf30 flows' last-step EE offset (both axes) over
+#   OpenDrawer's validation seeds 2000-2039 (STAGE=width, scripts/flow_error_steps.py), rounded
+#   to 0.1 px; no report seed is looked at to choose it;
+# - the rows, 40 validation episodes each (seeds 2000-2039): the preset's policy and the wide
+#   one, each driven by faf30's flows and by the exact ones (the Oracle);
+# - the rule: a wide shift is the advice if its faf30 row wins more episodes than it loses
+#   against the preset policy's faf30 row with exact McNemar p < 0.05, and its Oracle row does
+#   not lose with p < 0.05 against the preset's Oracle row; otherwise the preset stays;
+# - then both of the wide policy's rows on the report seeds 1000-1039, paired with flow_demos'
+#   drawer-faf30 and drawer-oracle rows of the preset policy, whatever the rule said.
+#
+#   STAGE=width bash scripts/flow_shift_noise.sh    # faf30's flows on the validation seeds; prints the width
+#   STAGE=policy bash scripts/flow_shift_noise.sh   # the wide policy (78 min at 1 thread)
+#   STAGE=valid bash scripts/flow_shift_noise.sh    # the four validation rows (the preset's at once)
+#   STAGE=valid-table bash scripts/flow_shift_noise.sh
+#   STAGE=report bash scripts/flow_shift_noise.sh   # the wide policy's two report rows
+#   STAGE=report-table bash scripts/flow_shift_noise.sh
+#
+# Needs flow_demos' runs (scripts/flow_more_demos.sh STAGE=collect, train, policy). Every stage
+# resumes; never run an eval beside a 2-thread training.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+STAGE=${STAGE:?name a STAGE: width, policy, valid, valid-table, report or report-table}
+DATA30=${DATA30:-data_firm}
+RUNS=${RUNS:-runs}
+OUT=${OUT:-results/closed_loop/flow_shift_noise}
+DEMOS=${DEMOS:-results/closed_loop/flow_demos}   # the preset policy's report rows
+THREADS=${THREADS:-1}
+WORKERS=${WORKERS:-2}
+EVAL_THREADS=${EVAL_THREADS:-1}
+FLOW30=$RUNS/flow_demos/flow_faf30
+PRESET_POLICY=$RUNS/flow_demos/policy_OpenDrawer
+WIDE_POLICY=$RUNS/flow_shift_noise/policy_OpenDrawer_wide
+EPISODES=40
+
+width() {  # the plan's width [px of 256] from STAGE=width's JSON
+  python - "$OUT/flow_errors_valid.json" <<'EOF'
+import json, math, sys
+records = json.load(open(sys.argv[1]))["tasks"]["OpenDrawer"]
+offsets = [c for r in records for c in r["offset_px"]]
+print(f"{math.sqrt(sum(c * c for c in offsets) / len(offsets)):.1f}")
+EOF
+}
+
+case $STAGE in
+  width)
+    mkdir -p "$OUT"
+    [[ -f $OUT/flow_errors_valid.json ]] || python scripts/flow_error_steps.py --policy faf \
+      --policy-run "$PRESET_POLICY" --flow-run "$FLOW30" --tasks OpenDrawer \
+      --seeds "2000-$((1999 + EPISODES))" --goal-cache "$RUNS/goals" --threads 2 \
+      --body-yaw tabletop_drawer --json "$OUT/flow_errors_valid.json"
+    echo "shift width: $(width) px of 256"
+    ;;
+  policy)  # flow_demos' policy_OpenDrawer but for the shift's width
+    faf-sim train-policy --cond flow --data "$DATA30" --tasks OpenDrawer --preset cpu \
+      --flow-noise-offset "$(width)" --out "$WIDE_POLICY" --threads "$THREADS" --no-progress
+    ;;
+  valid)
+    mkdir -p "$OUT/episodes"
+    source scripts/study_eval.sh
+    for row in "preset:$PRESET_POLICY" "wide:$WIDE_POLICY"; do
+      run=${row#*:}
+      [[ -f $run/train_summary.json ]] || { echo "$run: not trained (STAGE=policy)" >&2; continue; }
+      eval_row oracle "valid-${row%%:*}-oracle" "$run" 2000 "$EPISODES" OpenDrawer
+      eval_row faf "valid-${row%%:*}-faf30" "$run" 2000 "$EPISODES" OpenDrawer --flow-run "$FLOW30"
+    done
+    ;;
+  valid-table)
+    faf-sim eval-table "$OUT"/episodes/valid-*_OpenDrawer.json --common-episodes \
+      --reference valid-preset-faf30 --reference valid-preset-oracle --json "$OUT/valid.json"
+    ;;
+  report)
+    mkdir -p "$OUT/episodes"
+    source scripts/study_eval.sh
+    eval_row oracle wide-oracle "$WIDE_POLICY" 1000 "$EPISODES" OpenDrawer
+    eval_row faf wide-faf30 "$WIDE_POLICY" 1000 "$EPISODES" OpenDrawer --flow-run "$FLOW30"
+    ;;
+  report-table)
+    faf-sim eval-table "$OUT"/episodes/wide-*_OpenDrawer.json \
+      "$DEMOS"/episodes/drawer-{faf30,oracle}_OpenDrawer.json --common-episodes \
+      --reference drawer-faf30 --reference drawer-oracle --json "$OUT/report.json"
+    mkdir -p "$OUT/run/policy_OpenDrawer_wide"
+    cp "$WIDE_POLICY"/{config.json,loss.csv,train_data.json} "$OUT/run/policy_OpenDrawer_wide/"
+    ;;
+  *) echo "unknown STAGE $STAGE" >&2; exit 2 ;;
+esac
