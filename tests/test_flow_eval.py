@@ -391,6 +391,34 @@ def test_eval_flow_on_a_test_set_end_to_end(tmp_path, monkeypatch, capsys):
     assert not mixed.exists()
 
 
+def test_eval_flow_scores_a_run_that_holds_out_no_task_in_domain_only(tmp_path, monkeypatch):
+    # the closed-loop flow runs train on every task (--zero-shot-tasks ''): no zero-shot split
+    monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
+    train_dir = _write(tmp_path / "train", 0, demos=(6, 6))
+    test_dir = _write(tmp_path / "test", 100, demos=(4, 3))
+    run = tmp_path / "faf_all"
+    train = ["train-flow", "--method", "faf", "--data", str(train_dir), "--preset", "tiny"]
+    assert (
+        main([*train, "--steps", "2", "--zero-shot-tasks", "", "--out", str(run), "--no-progress"])
+        == 0
+    )
+    out = tmp_path / "flow.json"
+    args = ["eval-flow", "--runs", str(run), "--data", str(train_dir), "--json", str(out)]
+    assert (
+        main([*args, "--test-data", str(test_dir), "--timing-repeats", "1", "--resamples", "50"])
+        == 0
+    )
+    results = json.loads(out.read_text())
+    assert results["meta"]["splits"] == ["in_domain"] and results["meta"]["zero_shot_tasks"] == []
+    assert results["meta"]["samples"] == {"in_domain": 7}  # every test demo of both tasks
+    assert "zero_shot" not in results["methods"]["faf"]
+    assert set(results["per_task"]["faf"]["in_domain"]) == {"BinPicking", "StackCup"}
+    assert set(results["paired"]["methods"]["static"]) == {"in_domain"}
+    markdown = out.with_suffix(".md").read_text()
+    assert "in_domain ADE" in markdown and "zero_shot" not in markdown
+    assert markdown == report_markdown(results)
+
+
 def test_check_comparable_names_every_setting_that_changes_the_samples():
     cfg = preset("tiny")
     other_seed = dataclasses.replace(cfg, train=dataclasses.replace(cfg.train, seed=3))

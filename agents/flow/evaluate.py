@@ -27,6 +27,7 @@ from faf_sim.eval.flow_metrics import (
     REGIONS,
     mean_scores,
     per_sample_scores,
+    scored_splits,
     static_flow,
 )
 from faf_sim.eval.provenance import check_one_mujoco, git_commit, software_versions
@@ -163,9 +164,12 @@ def per_task_ade(per_sample: dict, tasks: list[str]) -> dict:
     return out
 
 
-def paired_differences(per_sample: dict, reference: str, resamples: int, seed: int) -> dict:
+def paired_differences(
+    per_sample: dict, reference: str, resamples: int, seed: int, splits=EVAL_SPLITS
+) -> dict:
     """`{method: {split: {region: paired_bootstrap(ADE_ref, ADE_method)}}}` for every method
-    but the reference: `diff` > 0 means the method's ADE is above the reference's."""
+    but the reference, over `splits`: `diff` > 0 means the method's ADE is above the
+    reference's."""
     ref = per_sample[reference]
     return {
         name: {
@@ -178,7 +182,7 @@ def paired_differences(per_sample: dict, reference: str, resamples: int, seed: i
                 )
                 for region in REGIONS
             }
-            for split in EVAL_SPLITS
+            for split in splits
         }
         for name, scores in per_sample.items()
         if name != reference
@@ -231,13 +235,17 @@ def evaluate_runs(
     split is then `data_dir`'s held-out tasks, which a run with `test_dir` never scores).
     The speed-quality curve uses at most `curve_max_samples` in-domain samples (every task
     kept). Runs trained on data of different MuJoCo versions, or scored on data of another
-    version than theirs, are refused (`data_mujoco`)."""
+    version than theirs, are refused (`data_mujoco`). Runs that hold out no task are scored
+    in-domain only (`meta["splits"]`)."""
     commit = git_commit(mark_dirty=True)  # read before the (long) evaluation, like `faf-sim eval`
     if test_dir is not None:
         check_disjoint_seeds(data_dir, test_dir)
     mujoco = data_mujoco(run_dirs, data_dir, test_dir)
     # before any model is loaded or scored: runs on other samples cannot share the table
-    check_comparable({str(run): load_config(Path(run) / CONFIG_NAME) for run in run_dirs})
+    configs = {str(run): load_config(Path(run) / CONFIG_NAME) for run in run_dirs}
+    check_comparable(configs)  # so every run holds out the same tasks
+    held_out = [cfg.data.zero_shot_tasks for cfg in configs.values()]
+    splits = scored_splits(held_out[0]) if held_out else EVAL_SPLITS
     cache = DemoCache(data_dir, max_demos, test_dir, validation)
     results: dict = {"methods": {}, "per_task": {}, "paired": {}, "speed_quality": {}}
     samples: dict = {}  # name -> split -> per-sample scores
@@ -255,7 +263,7 @@ def evaluate_runs(
             "train": run_summary(run, cfg),
         }
         samples[name] = {}
-        for split in EVAL_SPLITS:
+        for split in splits:
             demos = cache.get(cfg, split)
             pred = predict(model, demos, batch_size, device, seed)
             samples[name][split] = score_samples(pred, demos, cfg)
@@ -291,7 +299,7 @@ def evaluate_runs(
     cfg0 = cfg0 or FlowGenConfig()
     static = {"ms": 0.0, "model_calls": 0}
     samples["static"] = {}
-    for split in EVAL_SPLITS:
+    for split in splits:
         demos = cache.get(cfg0, split)
         query = demos.tracks_px[:, 0]
         samples["static"][split] = score_samples(static_flow(query, cfg0.flow.horizon), demos, cfg0)
@@ -299,8 +307,7 @@ def evaluate_runs(
     results["methods"]["static"] = static
     for name, by_split in samples.items():
         results["per_task"][name] = {
-            split: per_task_ade(by_split[split], cache.get(cfg0, split).task)
-            for split in EVAL_SPLITS
+            split: per_task_ade(by_split[split], cache.get(cfg0, split).task) for split in splits
         }
     reference = REFERENCE_METHOD if REFERENCE_METHOD in samples else next(iter(samples))
     results["paired"] = {
@@ -309,7 +316,7 @@ def evaluate_runs(
         "statistic": "mean over samples of ADE(method) - ADE(reference) [px]; lo/hi: paired "
         f"bootstrap percentile 95% interval, {resamples} resamples, seed {seed}; b_worse: "
         "samples where the method's ADE is above the reference's",
-        "methods": paired_differences(samples, reference, resamples, seed),
+        "methods": paired_differences(samples, reference, resamples, seed, splits),
     }
     configs = {name: cfg for name, (_, cfg, _) in loaded.items()}
     digests = {
@@ -324,7 +331,7 @@ def evaluate_runs(
             samples,
             groups,
             reference if reference in groups else next(iter(groups)),
-            EVAL_SPLITS,
+            splits,
             REGIONS,
             resamples,
             seed,
@@ -342,9 +349,10 @@ def evaluate_runs(
         "table_region": "ee_exact",
         "device": str(device),
         "torch_threads": torch.get_num_threads(),
-        "samples": {split: len(cache.get(cfg0, split)) for split in EVAL_SPLITS},
+        "samples": {split: len(cache.get(cfg0, split)) for split in splits},
         "curve_samples": len(range(len(in_domain))[curve_subset(in_domain, curve_max_samples)]),
         "zero_shot_tasks": list(cfg0.data.zero_shot_tasks),
+        "splits": list(splits),
         "commit": commit,
         "data_mujoco": mujoco,
         "software": software_versions(commit=False),

@@ -134,7 +134,8 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(str(err)) from None
     held_out = next(iter(configs.values())).data.zero_shot_tasks
     scored, option = (test_dir, "--test-data") if test_dir else (data_dir, "--data")
-    for split in ("valid" if args.validation else "in_domain", "zero_shot"):
+    # runs that hold out no task (the closed-loop flow runs) are scored in-domain only
+    for split in ("valid" if args.validation else "in_domain", "zero_shot")[: 1 + bool(held_out)]:
         check_split_samples(scored, split, held_out, option, bool(test_dir))
     for run in runs:
         require_checkpoint(run)

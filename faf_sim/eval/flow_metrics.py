@@ -26,6 +26,14 @@ import numpy as np
 
 REGIONS = ("all", "ee_exact", "ee_heuristic")
 EVAL_SPLITS = ("in_domain", "zero_shot")  # the columns of the paper's Tables 1/2
+
+
+def scored_splits(zero_shot_tasks) -> tuple[str, ...]:
+    """The splits eval-flow scores for runs that hold out `zero_shot_tasks`: both of the
+    paper's, or in_domain alone for runs trained on every task (the closed-loop flow runs)."""
+    return EVAL_SPLITS if zero_shot_tasks else EVAL_SPLITS[:1]
+
+
 METRICS = ("ade", "fde", "ltdr")
 
 

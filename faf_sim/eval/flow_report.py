@@ -21,6 +21,12 @@ def _num(value, digits: int = 2) -> str:
     )
 
 
+def report_splits(results: dict) -> tuple[str, ...]:
+    """The splits an eval-flow JSON scored: `meta["splits"]` (in_domain alone for runs that hold
+    out no task); a JSON from before it was recorded scored both."""
+    return tuple(results.get("meta", {}).get("splits") or EVAL_SPLITS)
+
+
 def _interval(between: dict | None) -> str:
     """'mean [lo, hi]' of a `seed_means.between_seeds` result; '-' without an interval."""
     if not between or between.get("lo") is None:
@@ -34,13 +40,14 @@ def paired_table(results: dict, region: str = "ee_exact") -> str:
     is better on these samples; one containing 0 = the data cannot order the two."""
     paired = results.get("paired") or {}
     methods = paired.get("methods", {})
+    splits = report_splits(results)
     header = ["Method"]
-    for split in EVAL_SPLITS:
+    for split in splits:
         header += [f"{split} ΔADE", "95% CI", "worse on"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for name, by_split in methods.items():
         row = [name]
-        for split in EVAL_SPLITS:
+        for split in splits:
             d = by_split.get(split, {}).get(region)
             if not d or not d["n"]:
                 row += ["-", "-", "-"]
@@ -60,13 +67,14 @@ def seeds_table(results: dict, region: str = "ee_exact") -> str:
     difference to the reference's run of the same seed, seed by seed, and the mean of those
     with its t interval over the runs."""
     seeds = results.get("seeds") or {}
+    splits = report_splits(results)
     header = ["Method", "seeds"]
-    for split in EVAL_SPLITS:
+    for split in splits:
         header += [f"{split} ADE", "per seed", "ΔADE [95% CI]", "Δ per seed", "Δ [t 95%, runs]"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for group, entry in seeds.get("groups", {}).items():
         row = [group, ",".join(str(s) for s in entry.get("train_seeds", [])) or "-"]
-        for split in EVAL_SPLITS:
+        for split in splits:
             scores = entry[split][region]
             row += [_num(scores["ade"]), " / ".join(_num(v) for v in scores["ade_runs"])]
             d = seeds.get("paired", {}).get(group, {}).get(split, {}).get(region)
@@ -99,13 +107,15 @@ def split_metric_table(
     results: dict,
     columns: tuple[tuple[str, str, float], ...],
     region: str = "ee_exact",
-    splits=EVAL_SPLITS,
+    splits=None,
     with_ms: bool = False,
     methods=None,
 ) -> str:
-    """Rows = methods (all of `results["methods"]`, or the names in `methods`); for each split,
+    """Rows = methods (all of `results["methods"]`, or the names in `methods`); for each split
+    (`splits`, default the ones the JSON scored),
     one cell per `(label, key, scale)` of `columns`: the region's score `key` times `scale`
     ('-' where it is missing); with `with_ms` a last column of inference ms."""
+    splits = report_splits(results) if splits is None else splits
     header = ["Method"]
     for split in splits:
         header += [f"{split} {label}" for label, _, _ in columns]
@@ -135,7 +145,7 @@ REACH_COLUMNS = (
 )
 
 
-def markdown_table(results: dict, splits=EVAL_SPLITS, region: str = "ee_exact") -> str:
+def markdown_table(results: dict, splits=None, region: str = "ee_exact") -> str:
     """The paper's Table 1/2 layout: rows = methods, columns = split x (ADE, FDE, LTDR in
     percent), then inference ms. `results` is the eval-flow JSON."""
     return split_metric_table(results, QUALITY_COLUMNS, region, splits, with_ms=True)
@@ -239,7 +249,7 @@ def report_markdown(results: dict) -> str:
             "",
         ]
     if results.get("per_task"):
-        for split in EVAL_SPLITS:
+        for split in report_splits(results):
             lines += [f"### ADE per task: {split}, ee_exact (px)", ""]
             lines += [per_task_table(results, split), ""]
     for name, points in (results.get("speed_quality") or {}).items():
