@@ -20,7 +20,10 @@
 #   against the preset policy's faf30 row with exact McNemar p < 0.05, and its Oracle row does
 #   not lose with p < 0.05 against the preset's Oracle row; otherwise the preset stays;
 # - then both of the wide policy's rows on the report seeds 1000-1039, paired with flow_demos'
-#   drawer-faf30 and drawer-oracle rows of the preset policy, whatever the rule said.
+#   drawer-faf30 and drawer-oracle rows of the preset policy, whatever the rule said;
+# - a diagnostic beside the rule: each policy's Oracle episodes on the validation seeds again
+#   with the exact flow's hand track moved 12 px left and right (scripts/flow_shift_probe.py):
+#   does the wide policy follow a shifted track less?
 #
 #   STAGE=width bash scripts/flow_shift_noise.sh    # faf30's flows on the validation seeds; prints the width
 #   STAGE=policy bash scripts/flow_shift_noise.sh   # the wide policy (78 min at 1 thread)
@@ -28,12 +31,13 @@
 #   STAGE=valid-table bash scripts/flow_shift_noise.sh
 #   STAGE=report bash scripts/flow_shift_noise.sh   # the wide policy's two report rows
 #   STAGE=report-table bash scripts/flow_shift_noise.sh
+#   STAGE=probe bash scripts/flow_shift_noise.sh    # the shift probe, both policies, -12 and +12 px
 #
 # Needs flow_demos' runs (scripts/flow_more_demos.sh STAGE=collect, train, policy). Every stage
 # resumes; never run an eval beside a 2-thread training.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-STAGE=${STAGE:?name a STAGE: width, policy, valid, valid-table, report or report-table}
+STAGE=${STAGE:?name a STAGE: width, policy, valid, valid-table, report, report-table or probe}
 DATA30=${DATA30:-data_firm}
 RUNS=${RUNS:-runs}
 OUT=${OUT:-results/closed_loop/flow_shift_noise}
@@ -94,6 +98,17 @@ case $STAGE in
       --reference drawer-faf30 --reference drawer-oracle --json "$OUT/report.json"
     mkdir -p "$OUT/run/policy_OpenDrawer_wide"
     cp "$WIDE_POLICY"/{config.json,loss.csv,train_data.json} "$OUT/run/policy_OpenDrawer_wide/"
+    ;;
+  probe)
+    mkdir -p "$OUT/shift_probe"
+    for row in "preset:$PRESET_POLICY" "wide:$WIDE_POLICY"; do
+      for px in -12 12; do
+        json=$OUT/shift_probe/${row%%:*}_shift$px.json
+        [[ -f $json ]] || python scripts/flow_shift_probe.py --policy-run "${row#*:}" \
+          --tasks OpenDrawer --seeds "2000-$((1999 + EPISODES))" --shift-px "$px" \
+          --goal-cache "$RUNS/goals" --threads "$EVAL_THREADS" --json "$json"
+      done
+    done
     ;;
   *) echo "unknown STAGE $STAGE" >&2; exit 2 ;;
 esac
