@@ -22,6 +22,8 @@
 #   STAGE=policy bash scripts/flow_more_demos.sh     # OpenDrawer's policy (78 min at 1 thread, beside train)
 #   STAGE=drawer bash scripts/flow_more_demos.sh     # its three rows, 40 episodes each, each once its runs are trained
 #   STAGE=drawer-table bash scripts/flow_more_demos.sh  # the rows paired against faf90's and the Oracle's, the flows' errors
+#   STAGE=flow-test bash scripts/flow_more_demos.sh  # both flow runs on every task's test seeds 1000..
+#                                                    # (collect, eval-flow)
 #
 # The 13-task rows of the first plan (the long comparison's policy at step 14400 driven by
 # faf90's flows, paired with that study's FaF, Oracle and DP-Goal episodes) need that policy
@@ -33,9 +35,10 @@
 # Every stage resumes; never run an eval beside a 2-thread training.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-STAGE=${STAGE:?name a STAGE: collect, train, policy, drawer, drawer-table, report or table}
+STAGE=${STAGE:?name a STAGE: collect, train, policy, drawer, drawer-table, flow-test, report or table}
 DATA30=${DATA30:-data_firm}
 DATA=${DATA:-data_firm90}
+DATA_TEST=${DATA_TEST:-data_firm_test}   # the flow test set of today's physics (seeds 1000..)
 RUNS=${RUNS:-runs}
 OUT=${OUT:-results/closed_loop/flow_demos}
 LONG=${LONG:-results/closed_loop/long_bf16}   # the rows the 13-task row is paired with
@@ -92,6 +95,12 @@ case $STAGE in
     done
     mkdir -p "$OUT/run/policy_OpenDrawer"
     cp "$DRAWER_POLICY"/{config.json,loss.csv,train_data.json} "$OUT/run/policy_OpenDrawer/"
+    ;;
+  flow-test)  # both runs' flows on every task's new seeds: is OpenDrawer's small gain the rule?
+    faf-sim collect --tasks all --episodes 30 --seed-start 1000 --out "$DATA_TEST" \
+      --cameras head_fixed --workers "$WORKERS" --no-progress
+    faf-sim eval-flow --runs "$FLOW30,$FLOW_RUN" --data "$DATA30" --test-data "$DATA_TEST" \
+      --no-curve --threads "$THREADS" --json "$OUT/flow_test.json"
     ;;
   report)
     trained "$FLOW_RUN" train
