@@ -85,6 +85,11 @@ case $STAGE in
   valid-table)
     faf-sim eval-table "$OUT"/episodes/valid-*_OpenDrawer.json --common-episodes \
       --reference valid-preset-faf30 --reference valid-preset-oracle --json "$OUT/valid.json"
+    # faf30's flows (the width's, the same draws as the rows') joined with the four rows
+    python scripts/flow_error_steps.py --policy faf --policy-run "$PRESET_POLICY" \
+      --flow-run "$FLOW30" --tasks OpenDrawer --seeds "2000-$((1999 + EPISODES))" \
+      --goal-cache "$RUNS/goals" --threads 2 --body-yaw tabletop_drawer \
+      --episodes "$OUT"/episodes/valid-*_OpenDrawer.json --json "$OUT/flow_errors_valid_rows.json"
     ;;
   report)
     mkdir -p "$OUT/episodes"
@@ -102,6 +107,7 @@ case $STAGE in
   probe)
     mkdir -p "$OUT/shift_probe"
     for row in "preset:$PRESET_POLICY" "wide:$WIDE_POLICY"; do
+      [[ -f ${row#*:}/train_summary.json ]] || { echo "${row#*:}: not trained" >&2; continue; }
       for px in -12 12; do
         json=$OUT/shift_probe/${row%%:*}_shift$px.json
         [[ -f $json ]] || python scripts/flow_shift_probe.py --policy-run "${row#*:}" \
