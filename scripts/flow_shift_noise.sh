@@ -16,22 +16,27 @@
 #   to 0.1 px; no report seed is looked at to choose it;
 # - the rows, 40 validation episodes each (seeds 2000-2039): the preset's policy and the wide
 #   one, each driven by faf30's flows and by the exact ones (the Oracle);
-# - the rule: a wide shift is the advice if its faf30 row wins more episodes than it loses
+# - amended before any wide row was scored (b42c68c, at which the preset policy was found to
+#   keep its Oracle's success with the exact hand track moved 12 px either way, and the faf30
+#   flows it fails with to be off most mid-way, a median 20 px at their worst step): a second
+#   policy, "wider", with twice the width (20.2 px), its rows as the wide one's;
+# - the rule: a shift is the advice if its faf30 row wins more episodes than it loses
 #   against the preset policy's faf30 row with exact McNemar p < 0.05, and its Oracle row does
-#   not lose with p < 0.05 against the preset's Oracle row; otherwise the preset stays;
-# - then both of the wide policy's rows on the report seeds 1000-1039, paired with flow_demos'
+#   not lose with p < 0.05 against the preset's Oracle row; otherwise the preset stays; if
+#   both widths pass, the one whose faf30 row succeeds more often (a tie: the narrower);
+# - then each shifted policy's two rows on the report seeds 1000-1039, paired with flow_demos'
 #   drawer-faf30 and drawer-oracle rows of the preset policy, whatever the rule said;
 # - a diagnostic beside the rule: each policy's Oracle episodes on the validation seeds again
 #   with the exact flow's hand track moved 12 px left and right (scripts/flow_shift_probe.py):
 #   does the wide policy follow a shifted track less?
 #
 #   STAGE=width bash scripts/flow_shift_noise.sh    # faf30's flows on the validation seeds; prints the width
-#   STAGE=policy bash scripts/flow_shift_noise.sh   # the wide policy (78 min at 1 thread)
-#   STAGE=valid bash scripts/flow_shift_noise.sh    # the four validation rows (the preset's at once)
+#   STAGE=policy bash scripts/flow_shift_noise.sh   # the wide policy (ARM=wider: the other)
+#   STAGE=valid bash scripts/flow_shift_noise.sh    # the validation rows of each trained policy
 #   STAGE=valid-table bash scripts/flow_shift_noise.sh
-#   STAGE=report bash scripts/flow_shift_noise.sh   # the wide policy's two report rows
+#   STAGE=report bash scripts/flow_shift_noise.sh   # each shifted policy's two report rows
 #   STAGE=report-table bash scripts/flow_shift_noise.sh
-#   STAGE=probe bash scripts/flow_shift_noise.sh    # the shift probe, both policies, -12 and +12 px
+#   STAGE=probe bash scripts/flow_shift_noise.sh    # the shift probe, each policy, -12 and +12 px
 #
 # Needs flow_demos' runs (scripts/flow_more_demos.sh STAGE=collect, train, policy). Every stage
 # resumes; never run an eval beside a 2-thread training.
@@ -46,16 +51,21 @@ THREADS=${THREADS:-1}
 WORKERS=${WORKERS:-2}
 EVAL_THREADS=${EVAL_THREADS:-1}
 FLOW30=$RUNS/flow_demos/flow_faf30
+ARM=${ARM:-wide}                                # STAGE=policy: wide or wider
 PRESET_POLICY=$RUNS/flow_demos/policy_OpenDrawer
-WIDE_POLICY=$RUNS/flow_shift_noise/policy_OpenDrawer_wide
 EPISODES=40
+ARMS="wide wider"
 
-width() {  # the plan's width [px of 256] from STAGE=width's JSON
-  python - "$OUT/flow_errors_valid.json" <<'EOF'
+policy_dir() { echo "$RUNS/flow_shift_noise/policy_OpenDrawer_$1"; }  # a shifted arm's run
+trained() { [[ -f $1/train_summary.json ]]; }
+
+width() {  # the plan's width [px of 256] from STAGE=width's JSON: $1 times faf30's RMS offset
+  python - "$OUT/flow_errors_valid.json" "${1:-1}" <<'EOF'
 import json, math, sys
 records = json.load(open(sys.argv[1]))["tasks"]["OpenDrawer"]
 offsets = [c for r in records for c in r["offset_px"]]
-print(f"{math.sqrt(sum(c * c for c in offsets) / len(offsets)):.1f}")
+rms = round(math.sqrt(sum(c * c for c in offsets) / len(offsets)), 1)
+print(f"{float(sys.argv[2]) * rms:.1f}")
 EOF
 }
 
@@ -69,15 +79,17 @@ case $STAGE in
     echo "shift width: $(width) px of 256"
     ;;
   policy)  # flow_demos' policy_OpenDrawer but for the shift's width
+    case $ARM in wide) factor=1 ;; wider) factor=2 ;; *) echo "ARM: wide or wider" >&2; exit 2 ;; esac
     faf-sim train-policy --cond flow --data "$DATA30" --tasks OpenDrawer --preset cpu \
-      --flow-noise-offset "$(width)" --out "$WIDE_POLICY" --threads "$THREADS" --no-progress
+      --flow-noise-offset "$(width $factor)" --out "$(policy_dir "$ARM")" --threads "$THREADS" \
+      --no-progress
     ;;
   valid)
     mkdir -p "$OUT/episodes"
     source scripts/study_eval.sh
-    for row in "preset:$PRESET_POLICY" "wide:$WIDE_POLICY"; do
+    for row in "preset:$PRESET_POLICY" "wide:$(policy_dir wide)" "wider:$(policy_dir wider)"; do
       run=${row#*:}
-      [[ -f $run/train_summary.json ]] || { echo "$run: not trained (STAGE=policy)" >&2; continue; }
+      trained "$run" || { echo "$run: not trained (STAGE=policy)" >&2; continue; }
       eval_row oracle "valid-${row%%:*}-oracle" "$run" 2000 "$EPISODES" OpenDrawer
       eval_row faf "valid-${row%%:*}-faf30" "$run" 2000 "$EPISODES" OpenDrawer --flow-run "$FLOW30"
     done
@@ -94,20 +106,27 @@ case $STAGE in
   report)
     mkdir -p "$OUT/episodes"
     source scripts/study_eval.sh
-    eval_row oracle wide-oracle "$WIDE_POLICY" 1000 "$EPISODES" OpenDrawer
-    eval_row faf wide-faf30 "$WIDE_POLICY" 1000 "$EPISODES" OpenDrawer --flow-run "$FLOW30"
+    for arm in $ARMS; do
+      trained "$(policy_dir $arm)" || { echo "$arm: not trained (STAGE=policy)" >&2; continue; }
+      eval_row oracle "$arm-oracle" "$(policy_dir $arm)" 1000 "$EPISODES" OpenDrawer
+      eval_row faf "$arm-faf30" "$(policy_dir $arm)" 1000 "$EPISODES" OpenDrawer \
+        --flow-run "$FLOW30"
+    done
     ;;
   report-table)
-    faf-sim eval-table "$OUT"/episodes/wide-*_OpenDrawer.json \
+    faf-sim eval-table "$OUT"/episodes/wide*-*_OpenDrawer.json \
       "$DEMOS"/episodes/drawer-{faf30,oracle}_OpenDrawer.json --common-episodes \
       --reference drawer-faf30 --reference drawer-oracle --json "$OUT/report.json"
-    mkdir -p "$OUT/run/policy_OpenDrawer_wide"
-    cp "$WIDE_POLICY"/{config.json,loss.csv,train_data.json} "$OUT/run/policy_OpenDrawer_wide/"
+    for arm in $ARMS; do
+      trained "$(policy_dir $arm)" || continue
+      mkdir -p "$OUT/run/policy_OpenDrawer_$arm"
+      cp "$(policy_dir $arm)"/{config.json,loss.csv,train_data.json} "$OUT/run/policy_OpenDrawer_$arm/"
+    done
     ;;
   probe)
     mkdir -p "$OUT/shift_probe"
-    for row in "preset:$PRESET_POLICY" "wide:$WIDE_POLICY"; do
-      [[ -f ${row#*:}/train_summary.json ]] || { echo "${row#*:}: not trained" >&2; continue; }
+    for row in "preset:$PRESET_POLICY" "wide:$(policy_dir wide)" "wider:$(policy_dir wider)"; do
+      trained "${row#*:}" || { echo "${row#*:}: not trained" >&2; continue; }
       for px in -12 12; do
         json=$OUT/shift_probe/${row%%:*}_shift$px.json
         [[ -f $json ]] || python scripts/flow_shift_probe.py --policy-run "${row#*:}" \
