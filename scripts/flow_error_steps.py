@@ -20,7 +20,8 @@ Beside the JSON, a Markdown table (`summary_rows`): per task, the flows' median 
 joined row's successes among the episodes whose flow ends within `--split-px` of the reference
 (last step) and beyond it. `--png-seeds TASK:SEED,...` draws those episodes' EE tracks (I, G, the
 reference's in green and the generated flow's in red over I, and the same closer around the
-reference's end), one row each, into `--json`'s .png.
+reference's end), one row each, into `--json`'s .png. `--pair A,B` (two joined rows' labels)
+adds a table of the flows grouped by which of the two rows succeed in each episode.
 
 python scripts/flow_error_steps.py --policy faf --policy-run RUN --flow-run FLOW \
     --tasks OpenDrawer --seeds 1000-1019 --goal-cache runs/goals \
@@ -141,6 +142,33 @@ def summary_rows(tasks: dict, split_px: float) -> list[str]:
     return out
 
 
+def outcome_rows(tasks: dict, pair: tuple[str, str]) -> list[str]:
+    """Markdown rows: per task, the episodes grouped by which of the joined rows `pair` = (A, B)
+    succeed (both, A only, B only, neither), and their flows' medians: ADE, the last step's
+    error, the worst step's, the sideways offset. Which flows does B fail with where A does
+    not (A: the Oracle, B: a generated flow's row)?"""
+    a, b = pair
+    head = ["task", "outcome", "episodes", "ADE", "last step", "worst step", "sideways"]
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    groups = (("both", True, True), (f"{a} only", True, False), (f"{b} only", False, True),
+              ("neither", False, False))  # fmt: skip
+    for task, rows in tasks.items():
+        scored = [r for r in rows if "error_px" in r]
+        for name, ok_a, ok_b in groups:
+            part = [r for r in scored if bool(r.get(f"success_{a}")) == ok_a
+                    and bool(r.get(f"success_{b}")) == ok_b]  # fmt: skip
+            cells = [task, name, str(len(part))]
+            for value in (
+                lambda r: r["flow_ade_px"],
+                lambda r: r["error_px"][-1],
+                lambda r: max(r["error_px"]),
+                lambda r: abs(r["offset_px"][0]),
+            ):
+                cells.append(f"{statistics.median(map(value, part)):.1f}" if part else "-")
+            out.append("| " + " | ".join(cells) + " |")
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--policy", default="faf", help="a generated flow's method: faf, fm, diffusion")
@@ -156,7 +184,16 @@ def main(argv=None) -> int:
     p.add_argument("--summary-only", action="store_true", help="the table of an existing --json")
     p.add_argument("--png-seeds", default="", help="TASK:SEED,... to draw (see above)")
     p.add_argument("--body-yaw", default=None, help="a body whose yaw at reset to record")
+    p.add_argument(
+        "--pair",
+        default=None,
+        metavar="A,B",
+        help="two joined rows' labels: a second table groups the episodes by which succeed",
+    )
     args = p.parse_args(argv)
+    pair = tuple(args.pair.split(",")) if args.pair else None
+    if pair is not None and len(pair) != 2:
+        p.error(f"--pair {args.pair!r}: name two rows' labels, e.g. oracle,faf")
     if not args.summary_only:
         if not (args.policy_run and args.flow_run and args.tasks):
             p.error("--policy-run, --flow-run and --tasks are needed (or --summary-only)")
@@ -173,6 +210,14 @@ def main(argv=None) -> int:
         f"successes [of episodes] with the last step's error below and above the split.\n\n"
         + "\n".join(summary_rows(tasks, args.split_px))
         + "\n"
+        + (
+            f"\nBy outcome: the episodes grouped by which of {pair[0]} and {pair[1]} succeed; "
+            "the flows' medians (worst step: the step of largest error).\n\n"
+            + "\n".join(outcome_rows(tasks, pair))
+            + "\n"
+            if pair
+            else ""
+        )
     )
     print(f"wrote {table}")
     return 0

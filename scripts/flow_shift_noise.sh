@@ -101,7 +101,8 @@ case $STAGE in
     python scripts/flow_error_steps.py --policy faf --policy-run "$PRESET_POLICY" \
       --flow-run "$FLOW30" --tasks OpenDrawer --seeds "2000-$((1999 + EPISODES))" \
       --goal-cache "$RUNS/goals" --threads 2 --body-yaw tabletop_drawer \
-      --episodes "$OUT"/episodes/valid-*_OpenDrawer.json --json "$OUT/flow_errors_valid_rows.json"
+      --episodes "$OUT"/episodes/valid-*_OpenDrawer.json \
+      --pair valid-preset-oracle,valid-preset-faf30 --json "$OUT/flow_errors_valid_rows.json"
     ;;
   report)
     mkdir -p "$OUT/episodes"

@@ -189,6 +189,11 @@ def test_flow_error_steps_scores_the_ee_points_step_by_step_as_the_evals_ade():
     assert rows[2].startswith("| OpenDrawer | 2 |") and rows[2].endswith(
         "| 1 / 1 | 0 / 1 | 1 / 1 | 1 / 1 |"
     )
+    # grouped by which of the Oracle and FaF succeed: far is the Oracle's alone, near both's
+    groups = steps.outcome_rows({"OpenDrawer": [far, near, {"seed": 3}]}, ("oracle", "faf"))
+    assert groups[2] == f"| OpenDrawer | both | 1 | {ade:.1f} | 0.0 | 0.0 | 12.0 |"
+    assert groups[3] == f"| OpenDrawer | oracle only | 1 | {ade:.1f} | 12.0 | 12.0 | 12.0 |"
+    assert groups[4] == "| OpenDrawer | faf only | 0 | - | - | - | - |"
 
 
 def test_flow_shift_probe_moves_only_the_ee_points_after_step_0():
