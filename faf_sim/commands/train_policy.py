@@ -98,7 +98,7 @@ def register(subparsers) -> None:
         default=None,
         metavar="PX",
         help="standard deviation of the whole-flow shift in that noise, in px of a 256 px "
-        "image (the preset's: 5.12); a generated flow's error is mostly such a shift",
+        "image (the preset's: 5.12), e.g. a flow run's own error on validation seeds",
     )
     p.add_argument(
         "--cameras",
