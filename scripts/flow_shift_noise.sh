@@ -38,8 +38,15 @@
 #   STAGE=report-table bash scripts/flow_shift_noise.sh
 #   STAGE=probe bash scripts/flow_shift_noise.sh    # the shift probe, each policy, -12 and +12 px
 #
-# Needs flow_demos' runs (scripts/flow_more_demos.sh STAGE=collect, train, policy). Every stage
-# resumes; never run an eval beside a 2-thread training.
+# Needs flow_demos' data_firm and its faf30 and OpenDrawer policy runs (scripts/flow_more_demos.sh
+# STAGE=collect; train's faf30 command; STAGE=policy). Every row the rule reads comes from runs
+# trained on one machine: amended before any shifted row was scored, when the machine that had
+# trained faf30 and the preset policy was gone, their checkpoints with it. data_firm collected
+# again is the same bit for bit (train_data.json's sha256), but training is reproducible on one
+# machine only (faf30's float32 loss parts from the first run's in the 8th digit at step 20), so
+# both were trained again and the preset's rows scored again; the first draw's rows (Oracle 29,
+# faf30 19 of 40) and its shift probe are kept in first_draw/. Every stage resumes; never run an
+# eval beside a 2-thread training.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 STAGE=${STAGE:?name a STAGE: width, policy, valid, valid-table, report, report-table or probe}
@@ -104,24 +111,25 @@ case $STAGE in
       --episodes "$OUT"/episodes/valid-*_OpenDrawer.json \
       --pair valid-preset-oracle,valid-preset-faf30 --json "$OUT/flow_errors_valid_rows.json"
     ;;
-  report)
+  report)  # the preset's rows too: flow_demos' drawer rows are of the first draw's runs
     mkdir -p "$OUT/episodes"
     source scripts/study_eval.sh
-    for arm in $ARMS; do
-      trained "$(policy_dir $arm)" || { echo "$arm: not trained (STAGE=policy)" >&2; continue; }
-      eval_row oracle "$arm-oracle" "$(policy_dir $arm)" 1000 "$EPISODES" OpenDrawer
-      eval_row faf "$arm-faf30" "$(policy_dir $arm)" 1000 "$EPISODES" OpenDrawer \
-        --flow-run "$FLOW30"
+    for row in "preset:$PRESET_POLICY" "wide:$(policy_dir wide)" "wider:$(policy_dir wider)"; do
+      run=${row#*:}
+      trained "$run" || { echo "$run: not trained (STAGE=policy)" >&2; continue; }
+      eval_row oracle "${row%%:*}-oracle" "$run" 1000 "$EPISODES" OpenDrawer
+      eval_row faf "${row%%:*}-faf30" "$run" 1000 "$EPISODES" OpenDrawer --flow-run "$FLOW30"
     done
     ;;
-  report-table)
-    faf-sim eval-table "$OUT"/episodes/wide*-*_OpenDrawer.json \
+  report-table)  # beside them, flow_demos' rows of the first draw's preset policy and faf30
+    faf-sim eval-table "$OUT"/episodes/{preset,wide,wider}-*_OpenDrawer.json \
       "$DEMOS"/episodes/drawer-{faf30,oracle}_OpenDrawer.json --common-episodes \
-      --reference drawer-faf30 --reference drawer-oracle --json "$OUT/report.json"
-    for arm in $ARMS; do
-      trained "$(policy_dir $arm)" || continue
-      mkdir -p "$OUT/run/policy_OpenDrawer_$arm"
-      cp "$(policy_dir $arm)"/{config.json,loss.csv,train_data.json} "$OUT/run/policy_OpenDrawer_$arm/"
+      --reference preset-faf30 --reference preset-oracle --json "$OUT/report.json"
+    for row in "flow_faf30:$FLOW30" "policy_OpenDrawer_preset:$PRESET_POLICY" \
+      "policy_OpenDrawer_wide:$(policy_dir wide)" "policy_OpenDrawer_wider:$(policy_dir wider)"; do
+      trained "${row#*:}" || continue
+      mkdir -p "$OUT/run/${row%%:*}"
+      cp "${row#*:}"/{config.json,loss.csv,train_data.json} "$OUT/run/${row%%:*}/"
     done
     ;;
   probe)
