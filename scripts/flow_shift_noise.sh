@@ -43,10 +43,10 @@
 # trained on one machine: amended before any shifted row was scored, when the machine that had
 # trained faf30 and the preset policy was gone, their checkpoints with it. data_firm collected
 # again is the same bit for bit (train_data.json's sha256), but training is reproducible on one
-# machine only (faf30's float32 loss parts from the first run's in the 8th digit at step 20), so
-# both were trained again and the preset's rows scored again; the first draw's rows (Oracle 29,
-# faf30 19 of 40) and its shift probe are kept in first_draw/. Every stage resumes; never run an
-# eval beside a 2-thread training.
+# machine only (faf30's float32 loss parts from the first run's in the 9th significant digit at
+# step 20), so both were trained again and the preset's rows scored again; the first draw's rows
+# (Oracle 29, faf30 19 of 40) and its shift probe are kept in first_draw/. Every stage resumes;
+# never run an eval beside a 2-thread training.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 STAGE=${STAGE:?name a STAGE: width, policy, valid, valid-table, report, report-table or probe}
