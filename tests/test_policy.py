@@ -4,6 +4,7 @@ the receding-horizon schedule, training, and refusing runs that cannot serve a m
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import replace
 
@@ -673,7 +674,10 @@ def test_bench_policy_prints_its_figures(capsys):
     assert main(["bench-policy", "--preset", "tiny", "--repeats", "1", "--warmup", "0"]) == 0
     line = json.loads(capsys.readouterr().out)
     assert line["ode_steps"] == 10 and line["image_px"] == 16
-    assert line["policy_ms"] >= line["trunk_call_ms"] > 0 and line["faf_flow_ms"] > 0
+    # figures, not their order: one unwarmed timing each, and the trunk alone can come out
+    # slower than the whole call on a loaded machine (its first call builds its kernels)
+    times = [line[k] for k in ("policy_ms", "observation_ms", "trunk_call_ms", "faf_flow_ms")]
+    assert all(math.isfinite(t) and t > 0 for t in times)
     assert line["device"] == "cpu"
 
 
