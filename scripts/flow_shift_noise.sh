@@ -65,6 +65,20 @@ ARMS="wide wider"
 
 policy_dir() { echo "$RUNS/flow_shift_noise/policy_OpenDrawer_$1"; }  # a shifted arm's run
 trained() { [[ -f $1/train_summary.json ]]; }
+POLICIES="preset:$PRESET_POLICY wide:$(policy_dir wide) wider:$(policy_dir wider)"  # name:run
+
+# policy_rows PREFIX SEED_START: each trained policy's Oracle and faf30 rows, $EPISODES each,
+# labelled PREFIX<name>-oracle and PREFIX<name>-faf30
+policy_rows() {
+  mkdir -p "$OUT/episodes"
+  source scripts/study_eval.sh
+  for row in $POLICIES; do
+    local run=${row#*:}
+    trained "$run" || { echo "$run: not trained (STAGE=policy)" >&2; continue; }
+    eval_row oracle "$1${row%%:*}-oracle" "$run" "$2" "$EPISODES" OpenDrawer
+    eval_row faf "$1${row%%:*}-faf30" "$run" "$2" "$EPISODES" OpenDrawer --flow-run "$FLOW30"
+  done
+}
 
 width() {  # the plan's width [px of 256] from STAGE=width's JSON: $1 times faf30's RMS offset
   python - "$OUT/flow_errors_valid.json" "${1:-1}" <<'EOF'
@@ -92,19 +106,12 @@ case $STAGE in
       --no-progress
     ;;
   valid)
-    mkdir -p "$OUT/episodes"
-    source scripts/study_eval.sh
-    for row in "preset:$PRESET_POLICY" "wide:$(policy_dir wide)" "wider:$(policy_dir wider)"; do
-      run=${row#*:}
-      trained "$run" || { echo "$run: not trained (STAGE=policy)" >&2; continue; }
-      eval_row oracle "valid-${row%%:*}-oracle" "$run" 2000 "$EPISODES" OpenDrawer
-      eval_row faf "valid-${row%%:*}-faf30" "$run" 2000 "$EPISODES" OpenDrawer --flow-run "$FLOW30"
-    done
+    policy_rows valid- 2000
     ;;
   valid-table)
     faf-sim eval-table "$OUT"/episodes/valid-*_OpenDrawer.json --common-episodes \
       --reference valid-preset-faf30 --reference valid-preset-oracle --json "$OUT/valid.json"
-    # faf30's flows (the width's, the same draws as the rows') joined with the four rows
+    # faf30's flows (the width's, the same draws as the rows') joined with the six rows
     python scripts/flow_error_steps.py --policy faf --policy-run "$PRESET_POLICY" \
       --flow-run "$FLOW30" --tasks OpenDrawer --seeds "2000-$((1999 + EPISODES))" \
       --goal-cache "$RUNS/goals" --threads 2 --body-yaw tabletop_drawer \
@@ -112,14 +119,7 @@ case $STAGE in
       --pair valid-preset-oracle,valid-preset-faf30 --json "$OUT/flow_errors_valid_rows.json"
     ;;
   report)  # the preset's rows too: flow_demos' drawer rows are of the first draw's runs
-    mkdir -p "$OUT/episodes"
-    source scripts/study_eval.sh
-    for row in "preset:$PRESET_POLICY" "wide:$(policy_dir wide)" "wider:$(policy_dir wider)"; do
-      run=${row#*:}
-      trained "$run" || { echo "$run: not trained (STAGE=policy)" >&2; continue; }
-      eval_row oracle "${row%%:*}-oracle" "$run" 1000 "$EPISODES" OpenDrawer
-      eval_row faf "${row%%:*}-faf30" "$run" 1000 "$EPISODES" OpenDrawer --flow-run "$FLOW30"
-    done
+    policy_rows "" 1000
     ;;
   report-table)  # beside them, flow_demos' rows of the first draw's preset policy and faf30
     faf-sim eval-table "$OUT"/episodes/{preset,wide,wider}-*_OpenDrawer.json \
@@ -134,7 +134,7 @@ case $STAGE in
     ;;
   probe)
     mkdir -p "$OUT/shift_probe"
-    for row in "preset:$PRESET_POLICY" "wide:$(policy_dir wide)" "wider:$(policy_dir wider)"; do
+    for row in $POLICIES; do
       trained "${row#*:}" || { echo "${row#*:}: not trained" >&2; continue; }
       for px in -12 12; do
         json=$OUT/shift_probe/${row%%:*}_shift$px.json
