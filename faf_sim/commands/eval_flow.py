@@ -98,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
     from faf_sim.agents.flow.dataset import check_disjoint_seeds
     from faf_sim.agents.flow.evaluate import data_mujoco, evaluate_runs
     from faf_sim.agents.flow.synthetic_data import resolve_data_dir
+    from faf_sim.eval.flow_metrics import scored_splits
     from faf_sim.eval.flow_report import report_markdown
     from faf_sim.eval.speed_quality_plot import save_speed_quality
 
@@ -134,8 +135,8 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(str(err)) from None
     held_out = next(iter(configs.values())).data.zero_shot_tasks
     scored, option = (test_dir, "--test-data") if test_dir else (data_dir, "--data")
-    # runs that hold out no task (the closed-loop flow runs) are scored in-domain only
-    for split in ("valid" if args.validation else "in_domain", "zero_shot")[: 1 + bool(held_out)]:
+    for split in scored_splits(held_out):  # in_domain alone for runs that hold out no task
+        split = "valid" if args.validation and split == "in_domain" else split
         check_split_samples(scored, split, held_out, option, bool(test_dir))
     for run in runs:
         require_checkpoint(run)
