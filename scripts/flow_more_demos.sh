@@ -11,9 +11,10 @@
 # same episodes as the exact flows (the Oracle) do.
 #
 # The drawer study (done first; the long comparison's policy is no longer on disk and took 3.0 h
-# at two threads in mostly bf16 to train, ~13.5 h at one in float32 on a CPU without bfloat16): a policy of OpenDrawer's 30 demos alone at the cpu preset (one task
-# per policy fits its demos: results/closed_loop/single_task/), on OpenDrawer's report seeds
-# 1000-1039 driven by faf30's flows, faf90's and the exact ones.
+# at two threads in mostly bf16 to train, ~13.5 h at one in float32 on a CPU without bfloat16):
+# a policy of OpenDrawer's 30 demos alone at the cpu preset (one task per policy fits its demos:
+# results/closed_loop/single_task/), on OpenDrawer's report seeds 1000-1039 driven by faf30's
+# flows, faf90's and the exact ones.
 #
 #   STAGE=collect bash scripts/flow_more_demos.sh    # data_firm/ (30 a task, every camera; 6 min at 2
 #                                                    # workers) and data_firm90/ (90, head_fixed; 24 min at 1)

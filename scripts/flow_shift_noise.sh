@@ -44,16 +44,17 @@
 # trained faf30 and the preset policy was gone, their checkpoints with it. data_firm collected
 # again is the same bit for bit (train_data.json's sha256), but training is reproducible on one
 # machine only (faf30's float32 loss parts from the first run's in the 9th significant digit at
-# step 20), so both were trained again and the preset's rows scored again; the first draw's rows
-# (Oracle 29, faf30 19 of 40) and its shift probe are kept in first_draw/. Every stage resumes;
-# never run an eval beside a 2-thread training.
+# step 20), so both were trained again and the preset's rows scored again, on the report seeds
+# too: the shifted rows are paired with those, flow_demos' drawer rows kept beside them. The first
+# draw's rows (Oracle 29, faf30 19 of 40) and its shift probe are kept in first_draw/. Every
+# stage resumes; never run an eval beside a 2-thread training.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 STAGE=${STAGE:?name a STAGE: width, policy, valid, valid-table, report, report-table or probe}
 DATA30=${DATA30:-data_firm}
 RUNS=${RUNS:-runs}
 OUT=${OUT:-results/closed_loop/flow_shift_noise}
-DEMOS=${DEMOS:-results/closed_loop/flow_demos}   # the preset policy's report rows
+DEMOS=${DEMOS:-results/closed_loop/flow_demos}   # the first draw's preset report rows (report-table)
 THREADS=${THREADS:-1}
 WORKERS=${WORKERS:-2}
 EVAL_THREADS=${EVAL_THREADS:-1}
@@ -61,7 +62,6 @@ FLOW30=$RUNS/flow_demos/flow_faf30
 ARM=${ARM:-wide}                                # STAGE=policy: wide or wider
 PRESET_POLICY=$RUNS/flow_demos/policy_OpenDrawer
 EPISODES=40
-ARMS="wide wider"
 
 policy_dir() { echo "$RUNS/flow_shift_noise/policy_OpenDrawer_$1"; }  # a shifted arm's run
 trained() { [[ -f $1/train_summary.json ]]; }
@@ -125,8 +125,7 @@ case $STAGE in
     faf-sim eval-table "$OUT"/episodes/{preset,wide,wider}-*_OpenDrawer.json \
       "$DEMOS"/episodes/drawer-{faf30,oracle}_OpenDrawer.json --common-episodes \
       --reference preset-faf30 --reference preset-oracle --json "$OUT/report.json"
-    for row in "flow_faf30:$FLOW30" "policy_OpenDrawer_preset:$PRESET_POLICY" \
-      "policy_OpenDrawer_wide:$(policy_dir wide)" "policy_OpenDrawer_wider:$(policy_dir wider)"; do
+    for row in "flow_faf30:$FLOW30" $(printf 'policy_OpenDrawer_%s ' $POLICIES); do
       trained "${row#*:}" || continue
       mkdir -p "$OUT/run/${row%%:*}"
       cp "${row#*:}"/{config.json,loss.csv,train_data.json} "$OUT/run/${row%%:*}/"
