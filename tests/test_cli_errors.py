@@ -94,6 +94,11 @@ MISTAKES = [
         "train-flow --data {data} --preset tiny --steps 4 --stop-after 5 --out {new}",
         "--stop-after 5: beyond the run's 4 steps",
     ),
+    ("train-flow --data {data} --image-size 8 --out {new}", "--image-size: 8 px is not in 16..512"),
+    (
+        "train-flow --data {data} --image-size 32 --out {new}",
+        "--image-size 32: {data}/BinPicking.hdf5 stores 16 px images; train at 16 px or less",
+    ),
     ("train-flow --data {data} --zero-shot-tasks Nope --out {new}", "unknown task 'Nope'"),
     ("train-flow --data {data} --zero-shot-tasks BinPicking --out {new}", "none is left to train"),
     ("train-flow --data {data} --resnet-weights {new}/w.pt --out {new}", "no such file"),

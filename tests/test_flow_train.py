@@ -330,6 +330,21 @@ def test_cli_stop_after_ends_the_call_and_a_rerun_goes_on(tmp_path, monkeypatch,
     assert torch.load(run / CHECKPOINT_NAME, weights_only=False)["step"] == 3
 
 
+def test_cli_image_size_sets_the_models_input_side(tmp_path, monkeypatch, capsys):
+    """--image-size: the run's encoders see images of that side (recorded in its config),
+    resized from the data's; resuming without the option is refused, not trained at another."""
+    monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
+    run = tmp_path / "faf"
+    argv = ["train-flow", "--data", "synthetic:32:3", "--preset", "tiny", "--steps", "2"]
+    argv += ["--no-progress", "--out", str(run)]
+    assert main([*argv, "--image-size", "32"]) == 0
+    assert json.loads((run / "config.json").read_text())["model"]["image_size"] == 32
+    assert preset("tiny").model.image_size == 16  # so the option, not the preset, gave 32
+    capsys.readouterr()
+    assert main(argv) == 2
+    assert "model.image_size 16 (the run's: 32)" in capsys.readouterr().err
+
+
 def test_cli_train_eval_show_end_to_end(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("FAF_SIM_CACHE", str(tmp_path / "cache"))
     data = "synthetic:32:3"

@@ -13,6 +13,7 @@ from faf_sim.commands.errors import (
     non_negative_float,
     non_negative_int,
     output_dir,
+    positive_int,
     read_json,
     require_checkpoint,
     require_demo_dir,
@@ -60,6 +61,14 @@ def register(subparsers) -> None:
         default=None,
         help='comma list of held-out tasks ("": none)',
     )
+    p.add_argument(
+        "--image-size",
+        type=image_size,
+        default=None,
+        help="side of the images the encoders see [px] (the preset's: cpu 64, paper 256); at "
+        "most the data's stored size (collect --image-size, 128 by default). --shift-px is in "
+        "these px: scale it with the image (the cpu preset's 4 px of 64 is 8 px of 128)",
+    )
     add_training_arguments(p, "a learning curve from one run: eval-flow scores each like a run")
     p.set_defaults(func=run)
 
@@ -76,6 +85,8 @@ def build_config(args: argparse.Namespace):
         sigma0=args.sigma0,
         query_fourier_bands=args.query_fourier_bands,
     )
+    if args.image_size:  # first: the train overrides are checked against it (bf16's minimum)
+        cfg = replace(cfg, model=replace(cfg.model, image_size=args.image_size))
     overrides = train_overrides(args)
     train = replace(cfg.train, **{k: v for k, v in overrides.items() if v is not None})
     cfg = replace(cfg, train=train)
@@ -84,6 +95,14 @@ def build_config(args: argparse.Namespace):
     if args.resnet_weights:
         cfg = replace(cfg, model=replace(cfg.model, resnet_weights=str(args.resnet_weights)))
     return cfg
+
+
+def image_size(text: str) -> int:
+    """An image side in 16..512 px."""
+    size = positive_int(text)
+    if not 16 <= size <= 512:
+        raise argparse.ArgumentTypeError(f"{size} px is not in 16..512")
+    return size
 
 
 def held_out_tasks(text: str) -> tuple[str, ...]:
@@ -102,8 +121,9 @@ def held_out_tasks(text: str) -> tuple[str, ...]:
 
 def check_inputs(args: argparse.Namespace, cfg, data_dir: Path) -> None:
     """UserError, before anything is written, for --snapshot-steps or --stop-after outside the
-    run, --data that is no demo directory or leaves nothing to train on, and an --out that
-    holds something else than this run (other files, or a run of another config)."""
+    run, --data that is no demo directory or leaves nothing to train on, an --image-size above
+    the data's, and an --out that holds something else than this run (other files, or a run of
+    another config)."""
     check_step_options(args, cfg.train.steps)
     files = require_demo_dir(data_dir, "--data")
     held_out = set(cfg.data.zero_shot_tasks)
@@ -112,7 +132,25 @@ def check_inputs(args: argparse.Namespace, cfg, data_dir: Path) -> None:
             f"--data {data_dir}: every task there ({', '.join(f.stem for f in files)}) is held "
             "out (--zero-shot-tasks), so none is left to train on"
         )
+    if args.image_size:  # the presets' own sizes are left to the data's resizing, as before
+        check_image_size(files, args.image_size)
     check_out_dir(Path(args.out), cfg, precision_given=args.precision is not None)
+
+
+def check_image_size(files: list[Path], size: int) -> None:
+    """UserError if the model's images are larger than those stored in `files`: upsampled,
+    they would carry no detail the data has not, at the cost of a larger model's time."""
+    import h5py
+
+    for file in files:
+        with h5py.File(file, "r") as f:
+            demo = next(iter(f["data"].values()))
+            stored = demo["obs/head_fixed_rgb"].shape[1]
+        if size > stored:
+            raise UserError(
+                f"--image-size {size}: {file} stores {stored} px images; train at {stored} px "
+                f"or less, or collect at --image-size {size}"
+            )
 
 
 def check_out_dir(
