@@ -48,6 +48,7 @@ OUT=${OUT:-results/closed_loop/flow_image_size}
 SHIFT_ROWS=${SHIFT_ROWS:-results/closed_loop/flow_shift_noise}   # the preset policy's rows
 THREADS=${THREADS:-2}
 WORKERS=${WORKERS:-2}
+EVAL_THREADS=${EVAL_THREADS:-1}   # torch threads per eval worker, as the paired rows' (episodes replay at one count)
 FLOW30=$RUNS/flow_demos/flow_faf30
 FLOW128=$RUNS/flow_image_size/flow_faf128
 POLICY=$RUNS/flow_demos/policy_OpenDrawer
