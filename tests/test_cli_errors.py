@@ -189,14 +189,28 @@ MISTAKES = [
     ("eval --policy expert --json {empty}", "--json {empty}: is a directory"),
     ("eval --policy expert --policy-run {policy_run} --json {new}.json", "takes no --policy-run"),
     ("eval --policy expert --ode-steps 2 --json {new}.json", "takes no --policy-run, --flow-"),
-    ("eval --policy expert --execute 2 --json {new}.json", "--noise-scale or --gripper-draws"),
-    ("eval --policy expert --noise-scale 0 --json {new}.json", "--noise-scale or --gripper-draws"),
+    (
+        "eval --policy expert --execute 2 --json {new}.json",
+        "--gripper-draws or --temporal-ensemble",
+    ),
+    (
+        "eval --policy expert --noise-scale 0 --json {new}.json",
+        "--gripper-draws or --temporal-ensemble",
+    ),
     (
         "eval --policy expert --gripper-draws 3 --json {new}.json",
-        "--noise-scale or --gripper-draws",
+        "--gripper-draws or --temporal-ensemble",
     ),
     ("eval --policy oracle --gripper-draws 0 --json {new}.json", "--gripper-draws: 0 is not"),
     ("eval --policy oracle --noise-scale -1 --json {new}.json", "--noise-scale: -1 is not >= 0"),
+    (
+        "eval --policy expert --temporal-ensemble 0.01 --json {new}.json",
+        "--gripper-draws or --temporal-ensemble",
+    ),
+    (
+        "eval --policy oracle --temporal-ensemble -1 --json {new}.json",
+        "--temporal-ensemble: -1 is not >= 0",
+    ),
     ("eval --policy oracle --execute 0 --json {new}.json", "argument --execute: 0 is not >="),
     ("eval --policy expert --prop-contacts hard --json {new}.json", "--prop-contacts: invalid"),
     (

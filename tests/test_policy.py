@@ -334,6 +334,7 @@ def test_receding_horizon_executes_the_first_actions_of_each_chunk():
     class FakeActor(EpisodeActor):
         def __init__(self):
             self.cfg, self.queue, self.call_ms = cfg, __import__("collections").deque(), []
+            self.steps = 0
 
         def predict_chunk(self, obs):
             calls.append(obs["t"])
@@ -343,6 +344,66 @@ def test_receding_horizon_executes_the_first_actions_of_each_chunk():
     out = [actor.act({"t": t})[0] for t in range(10)]
     assert calls == [0, 4, 8]
     assert out == [0, 1, 2, 3, 400, 401, 402, 403, 800, 801]
+
+
+def ensemble_actor(m: float, execute: int, chunk: int = 4):
+    """An EpisodeActor with ACT's temporal ensemble whose chunk predicted at step t moves the
+    hand's x to 100 t + k at its k-th action (identity rotation, gripper t / 10)."""
+    from collections import deque
+
+    cfg = replace(preset("tiny", "flow"), chunk=chunk, execute=execute, temporal_ensemble=m)
+    calls = []
+
+    class FakeActor(EpisodeActor):
+        def __init__(self):
+            self.cfg, self.queue, self.chunks, self.steps = cfg, deque(), deque(), 0
+            self.frame = A.EpisodeFrame(0.0, 0.0, 0.0)
+
+        def predict_encoded(self, obs):
+            calls.append(obs["t"])
+            actions = np.zeros((chunk, A.ACTION_DIM))
+            actions[:, 0] = 100 * obs["t"] + np.arange(chunk)
+            actions[:, 3], actions[:, 7] = 1.0, 1.0  # r6 of the identity
+            actions[:, A.GRIPPER] = obs["t"] / 10
+            return actions
+
+    return FakeActor(), calls
+
+
+def test_temporal_ensemble_executes_the_weighted_mean_of_the_chunks_covering_each_step():
+    """ACT's ensemble: a chunk every `execute` steps; at step t the mean over the stored
+    chunks that reach t of their action for t, weighted exp(-m i) from the oldest (i = 0);
+    chunks that end before t are dropped."""
+    actor, calls = ensemble_actor(0.0, execute=2)  # chunk 4: two chunks cover each step from 2
+    out = np.array([actor.act({"t": t}) for t in range(6)])
+    assert calls == [0, 2, 4]
+    # step 2: chunk 0's action 2 (x 2) and chunk 2's action 0 (x 200), equal weights
+    assert np.allclose(
+        out[:, 0], [0, 1, (2 + 200) / 2, (3 + 201) / 2, (202 + 400) / 2, (203 + 401) / 2]
+    )
+    assert np.allclose(out[:, 3:7], [1, 0, 0, 0])  # the mean of identities is the identity
+    assert np.allclose(out[2, 7], (0 + 0.2) / 2)
+    assert len(actor.chunks) == 2  # chunk 0 is gone
+
+    actor, calls = ensemble_actor(1.0, execute=1, chunk=3)  # every step, up to three chunks
+    out = np.array([actor.act({"t": t}) for t in range(4)])
+    w = np.exp(-np.arange(3.0))  # the oldest weighs most
+    assert calls == [0, 1, 2, 3]
+    assert np.isclose(out[2, 0], (w @ [2, 101, 200]) / w.sum())
+    assert np.isclose(out[3, 0], (w @ [102, 201, 300]) / w.sum())
+
+
+def test_temporal_ensemble_off_leaves_the_receding_horizon_and_checks_m(policy_data, tmp_path):
+    from faf_sim.eval.rollout import PolicyRequest, load_policy
+
+    run = tmp_path / "run"
+    train_policy(tiny("flow", steps=1), policy_data, run, progress=False)
+    assert load_policy(PolicyRequest("oracle", str(run))).cfg.temporal_ensemble is None
+    request = PolicyRequest("oracle", str(run), temporal_ensemble=0.01)
+    assert load_policy(request).cfg.temporal_ensemble == 0.01
+    for bad in (-0.5, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="temporal_ensemble must be None or a finite"):
+            replace(preset("tiny", "flow"), temporal_ensemble=bad)
 
 
 def test_bad_runs_are_refused_before_any_episode(policy_data, tmp_path):

@@ -229,6 +229,7 @@ class LearnedPolicy:
         execute: int | None = None,
         noise_scale: float | None = None,
         gripper_draws: int | None = None,
+        temporal_ensemble: float | None = None,
     ):
         self.goal_cache = None if goal_cache is None else str(goal_cache)
         if threads:
@@ -243,6 +244,8 @@ class LearnedPolicy:
             self.cfg = replace(self.cfg, noise_scale=float(noise_scale))
         if gripper_draws is not None:  # the gripper's vote over draws (PolicyConfig checks it)
             self.cfg = replace(self.cfg, gripper_draws=int(gripper_draws))
+        if temporal_ensemble is not None:  # ACT's averaging of chunks (PolicyConfig checks it)
+            self.cfg = replace(self.cfg, temporal_ensemble=float(temporal_ensemble))
         self.device = device
         self.model, _ = load_policy(policy_run, device)
         if self.cfg.privileged_object:
@@ -289,6 +292,9 @@ class EpisodeActor:
         self.frame = EpisodeFrame.from_qpos(obs["qpos"])
         self.generator = torch.Generator().manual_seed(int(seed))
         self.queue: deque = deque()
+        self.steps = 0  # actions returned so far
+        # temporal ensembling: (step of the chunk's first action, chunk (C, 10) episode frame)
+        self.chunks: deque = deque()
         self.call_ms: list[float] = []
         self.stats = EpisodeStats(goal_success=bool(info.get("goal_success")))
         R = float(info["goal_rgb"].shape[0])
@@ -355,6 +361,10 @@ class EpisodeActor:
 
     def predict_chunk(self, obs: dict) -> np.ndarray:
         """(chunk, 8) `ee_pose` actions (world) from the current observation."""
+        return decode_actions(self.frame, self.predict_encoded(obs))
+
+    def predict_encoded(self, obs: dict) -> np.ndarray:
+        """(chunk, 10) actions [p, r6, gripper] in the episode frame from the observation."""
         start = time.perf_counter()
         chunk = self.policy.model.predict(
             self.observation_batch(obs),
@@ -367,12 +377,33 @@ class EpisodeActor:
         actions = chunk[0].cpu().double().numpy()
         if self.cfg.action_frame == "ee":  # relative to the grasp site now
             actions = from_ee_frame(encode_pose(self.frame, obs["ee_pose"]), actions)
-        return decode_actions(self.frame, actions)
+        return actions
 
     def act(self, obs: dict) -> np.ndarray:
-        if not self.queue:
-            self.queue.extend(self.predict_chunk(obs)[: self.cfg.execute])
-        return np.asarray(self.queue.popleft(), dtype=np.float32)
+        if self.cfg.temporal_ensemble is not None:
+            action = self._ensembled(obs)
+        else:
+            if not self.queue:
+                self.queue.extend(self.predict_chunk(obs)[: self.cfg.execute])
+            action = self.queue.popleft()
+        self.steps += 1
+        return np.asarray(action, dtype=np.float32)
+
+    def _ensembled(self, obs: dict) -> np.ndarray:
+        """ACT's temporal ensemble: a new chunk every `execute` steps; this step's action is
+        the mean of every stored chunk's action for this step, weighted exp(-m i) with i = 0
+        the oldest chunk's (ACT's order: the earlier predictions weigh more, so the hand does
+        not jump to each new draw). Averaged in the episode frame, where r6 is a pair of
+        vectors: decoding re-orthonormalizes the mean (Gram-Schmidt)."""
+        t, chunk = self.steps, self.cfg.chunk
+        if t % self.cfg.execute == 0:
+            self.chunks.append((t, self.predict_encoded(obs)))
+        while self.chunks and self.chunks[0][0] + chunk <= t:  # chunks that end before t
+            self.chunks.popleft()
+        actions = np.stack([c[t - start] for start, c in self.chunks])  # oldest first
+        weights = np.exp(-self.cfg.temporal_ensemble * np.arange(len(actions)))
+        mean = (weights[:, None] * actions).sum(0) / weights.sum()
+        return decode_actions(self.frame, mean[None])[0]
 
     def video_frame(self, obs: dict, picture: np.ndarray) -> np.ndarray:
         """One video frame: the conditioning (the flow over head_fixed frame 0, or G, or I with

@@ -82,6 +82,13 @@ class PolicyConfig:
     # does not make the picks (results/closed_loop/single_task/: 9 draws, 3 of 40 episodes
     # against 4) and costs 2.7 times the call. 1: the one draw's own command.
     gripper_draws: int = 1
+    # temporal ensembling at inference (ACT, Zhao et al. 2023): None executes each chunk's
+    # first `execute` actions as they are; m >= 0 executes at each step the weighted mean of
+    # every stored chunk's action for that step, weights exp(-m i), i = 0 the oldest chunk's
+    # (its r6 re-orthonormalized when decoded). With execute 1, a chunk is predicted at every
+    # step and up to `chunk` of them are averaged: consecutive chunks drawn from new noise
+    # cannot switch the hand between two ways of doing the task from one call to the next.
+    temporal_ensemble: float | None = None
     # the frame of the predicted chunk (agents/policy/actions.py): "episode", the base's frame
     # at reset; "ee", relative to the grasp site's pose when the chunk is predicted. Runs from
     # before this option are "episode".
@@ -126,6 +133,10 @@ class PolicyConfig:
             raise ValueError(f"noise_scale must be >= 0, got {self.noise_scale}")
         if self.gripper_draws < 1:
             raise ValueError(f"gripper_draws must be >= 1, got {self.gripper_draws}")
+        if self.temporal_ensemble is not None and not 0 <= self.temporal_ensemble < float("inf"):
+            raise ValueError(
+                f"temporal_ensemble must be None or a finite m >= 0, got {self.temporal_ensemble}"
+            )
         check_precision(self.train, self.model.image_size)
 
     @property

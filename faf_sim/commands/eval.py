@@ -90,6 +90,16 @@ def register(subparsers) -> None:
         "when to close (default: the policy run's, 1)",
     )
     p.add_argument(
+        "--temporal-ensemble",
+        type=non_negative_float,
+        default=None,
+        metavar="M",
+        help="learned policies: ACT's temporal ensemble: each step executes the mean of every "
+        "stored chunk's action for it, weighted exp(-M i) from the oldest chunk (i = 0); a "
+        "chunk is still predicted every --execute steps (ACT: --execute 1, M 0.01). Default: "
+        "the policy run's, off",
+    )
+    p.add_argument(
         "--prop-contacts",
         choices=("firm", "soft"),
         default=None,
@@ -138,11 +148,14 @@ def policy_request(args: argparse.Namespace):
     from faf_sim.eval.rollout import LEARNED_POLICIES, PolicyRequest
 
     if args.policy not in LEARNED_POLICIES:
-        inference = (args.ode_steps, args.execute, args.noise_scale, args.gripper_draws)
+        inference = (
+            args.ode_steps, args.execute, args.noise_scale, args.gripper_draws,
+            args.temporal_ensemble,
+        )  # fmt: skip
         if args.policy_run or args.flow_run or any(v is not None for v in inference):
             raise UserError(
                 f"--policy {args.policy} takes no --policy-run, --flow-run, --ode-steps, "
-                "--execute, --noise-scale or --gripper-draws"
+                "--execute, --noise-scale, --gripper-draws or --temporal-ensemble"
             )
         request = PolicyRequest(args.policy, prop_contacts=args.prop_contacts)
         return request, None, env_physics(**request.env_overrides())
@@ -176,6 +189,7 @@ def policy_request(args: argparse.Namespace):
         args.noise_scale,
         args.prop_contacts,
         args.gripper_draws,
+        args.temporal_ensemble,
     )
     runs = {"policy": run_summary(args.policy_run)}
     if args.flow_run:

@@ -88,6 +88,9 @@ class PolicyRequest:
     prop_contacts: str | None = None
     # chunks drawn per call whose median gripper command is executed (None: the run's, 1)
     gripper_draws: int | None = None
+    # ACT's temporal ensemble's m: the executed action is the exp(-m i)-weighted mean of every
+    # stored chunk's action for the step (None: the run's, off)
+    temporal_ensemble: float | None = None
 
     def env_overrides(self) -> dict:
         """The env kwargs this request sets over the policy's own (its training data's, or the
@@ -111,6 +114,7 @@ def _learned(request: PolicyRequest) -> PolicySource:
         execute=request.execute,
         noise_scale=request.noise_scale,
         gripper_draws=request.gripper_draws,
+        temporal_ensemble=request.temporal_ensemble,
     )
 
 
