@@ -8,7 +8,8 @@ frame 0 held still, a flow in which nothing moves); faf, fm and diffusion
 generate a flow from I (head_fixed frame 0 + EE mask) and G with the named flow run; DP-Goal
 takes G, DP-Lang the instruction. The policy then predicts a chunk of `chunk` actions from
 (O_t, s_t, conditioning), the first `execute` of them are executed, and it predicts again
-(receding horizon) until the episode ends.
+(receding horizon) until the episode ends; with a temporal ensemble (`temporal_ensemble`,
+ACT's) each step executes instead the weighted mean of every stored chunk's action for it.
 """
 
 from __future__ import annotations
