@@ -50,6 +50,15 @@ def positive_int(text: str) -> int:
     return value
 
 
+def image_side(text: str) -> int:
+    """A model's image side: an integer in 16..512 px (train-flow's and train-policy's
+    --image-size)."""
+    value = _int(text)
+    if not 16 <= value <= 512:
+        raise argparse.ArgumentTypeError(f"{value} px is not in 16..512")
+    return value
+
+
 def non_negative_int(text: str) -> int:
     """An integer >= 0 (an index, a number of extra steps)."""
     value = _int(text)

@@ -10,10 +10,10 @@ from faf_sim.commands.errors import (
     UserError,
     check_device,
     data_spec,
+    image_side,
     non_negative_float,
     non_negative_int,
     output_dir,
-    positive_int,
     read_json,
     require_checkpoint,
     require_demo_dir,
@@ -63,7 +63,7 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--image-size",
-        type=image_size,
+        type=image_side,
         default=None,
         help="side of the images the encoders see [px] (the preset's: cpu 64, paper 256); at "
         "most the data's stored size (collect --image-size, 128 by default). --shift-px is in "
@@ -95,14 +95,6 @@ def build_config(args: argparse.Namespace):
     if args.resnet_weights:
         cfg = replace(cfg, model=replace(cfg.model, resnet_weights=str(args.resnet_weights)))
     return cfg
-
-
-def image_size(text: str) -> int:
-    """An image side in 16..512 px."""
-    size = positive_int(text)
-    if not 16 <= size <= 512:
-        raise argparse.ArgumentTypeError(f"{size} px is not in 16..512")
-    return size
 
 
 def held_out_tasks(text: str) -> tuple[str, ...]:

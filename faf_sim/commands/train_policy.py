@@ -8,6 +8,7 @@ from pathlib import Path
 from faf_sim.commands.errors import (
     UserError,
     check_device,
+    image_side,
     output_dir,
     require_demo_dir,
     task_list,
@@ -51,7 +52,6 @@ def _in_range(cast, low, high, interval: str):
 
 
 _fraction = _in_range(float, 0.0, 1.0, "is not in [0, 1]")
-_image_size = _in_range(int, 16, 512, "px is not in 16..512")
 _offset_px = _in_range(float, 0.0, 128.0, "px is not in [0, 128]")
 FLOW_NOISE_PX = 256  # --flow-noise-offset is in px of a 256 px image, as the flows' ADE
 
@@ -132,7 +132,7 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--image-size",
-        type=_image_size,
+        type=image_side,
         default=None,
         help="side of the observation images the encoders see [px] (the preset's: cpu 64, "
         "paper 256); at most the data's image size",
